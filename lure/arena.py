@@ -115,19 +115,22 @@ class RingArena:
     def max_distance(self) -> float:
         return 2 * self.r_outer
 
-    def _polar(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _polar(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Offset from the centre, radius and outward unit vector ((1, 0) at the centre)."""
         d = np.asarray(xy, dtype=float) - np.asarray(self.centre)
         r = np.hypot(d[..., 0], d[..., 1])
-        return d, r
+        at_centre = r < 1e-12
+        radial = np.where(at_centre[..., None], np.array([1.0, 0.0]),
+                          d / np.where(at_centre, 1.0, r)[..., None])
+        return d, r, radial
 
     def wall_distance(self, xy: np.ndarray) -> np.ndarray:
-        _, r = self._polar(xy)
+        _, r, _ = self._polar(xy)
         return np.minimum(r - self.r_inner, self.r_outer - r)
 
     def wall_direction(self, xy: np.ndarray) -> np.ndarray:
         """Unit vector from each point towards its nearest wall (radial)."""
-        d, r = self._polar(xy)
-        radial = d / np.maximum(r, 1e-12)[..., None]
+        _, r, radial = self._polar(xy)
         outer = (self.r_outer - r) <= (r - self.r_inner)
         return np.where(outer[..., None], radial, -radial)
 
@@ -135,9 +138,8 @@ class RingArena:
         return self.wall_distance(xy) >= margin
 
     def clamp(self, xy: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        d, r = self._polar(xy)
+        _, r, radial = self._polar(xy)
         r_c = np.clip(r, self.r_inner + margin, self.r_outer - margin)
-        radial = d / np.maximum(r, 1e-12)[..., None]
         return np.asarray(self.centre) + radial * r_c[..., None]
 
     def to_dict(self) -> dict[str, Any]:

@@ -33,18 +33,27 @@ def pair_distances(positions: np.ndarray) -> np.ndarray:
     return np.hypot(d[..., 0], d[..., 1])
 
 
-def polarisation(heading: np.ndarray, min_agents: int = 2) -> np.ndarray:
-    """Group polarisation per frame from headings (T, N); NaN headings are skipped."""
+def heading_sums(heading: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per frame: sums of cos and sin of the known headings (T, N), and their count."""
     ok = np.isfinite(heading)
-    n = ok.sum(axis=1)
-    c = np.where(ok, np.cos(np.where(ok, heading, 0.0)), 0.0).sum(axis=1)
-    s = np.where(ok, np.sin(np.where(ok, heading, 0.0)), 0.0).sum(axis=1)
+    h = np.where(ok, heading, 0.0)
+    return (np.where(ok, np.cos(h), 0.0).sum(axis=1), np.where(ok, np.sin(h), 0.0).sum(axis=1),
+            ok.sum(axis=1))
+
+
+def polarisation_from_sums(c: np.ndarray, s: np.ndarray, n: np.ndarray,
+                           min_agents: int = 2) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         p = np.hypot(c, s) / n
     return np.where(n >= min_agents, p, np.nan)
 
 
-def _finite(x: np.ndarray) -> np.ndarray:
+def polarisation(heading: np.ndarray, min_agents: int = 2) -> np.ndarray:
+    """Group polarisation per frame from headings (T, N); NaN headings are skipped."""
+    return polarisation_from_sums(*heading_sums(heading), min_agents=min_agents)
+
+
+def finite(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=float).ravel()
     return x[np.isfinite(x)]
 
@@ -71,9 +80,9 @@ def feature_samples(traj: Trajectory, focal: int | str | None = "auto") -> dict[
     f = resolve_focal(traj, focal)
     who = slice(None) if f is None else slice(f, f + 1)
     return {
-        "D": _finite(pair_distances(traj.positions)),
-        "L": _finite(traj.speed[:, who]),
-        "A": _finite(traj.angular_speed[:, who]),
-        "P": _finite(polarisation(traj.heading)),
-        "W": _finite(traj.wall_distance[:, who]),
+        "D": finite(pair_distances(traj.positions)),
+        "L": finite(traj.speed[:, who]),
+        "A": finite(traj.angular_speed[:, who]),
+        "P": finite(polarisation(traj.heading)),
+        "W": finite(traj.wall_distance[:, who]),
     }

@@ -1,0 +1,90 @@
+"""The paper's kinematic simulation, fused into one numba kernel per population.
+
+Each frame the robot perceives the replayed agents, its controller gives the change
+of linear and angular speed, and the robot moves as a unicycle (``lure.controllers.spec.
+ACTION``). A move that would leave the arena is clamped to ``margin`` from the wall,
+and the speed the robot perceives next is the distance it really moved. Individuals run
+in parallel (numba ``prange``); a robot-step is one individual advanced one frame.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from ..controllers import ControllerSpec
+from ..controllers.network import as_weights, step
+from ..geometry import arena_code, clamp_inside
+from ..jit import kernel
+from ..limits import MotionLimits
+from ..perception import Normalisation, perceive
+from .base import Scenario
+
+
+@kernel(parallel=True)
+def _rollout(kind: int, genomes: np.ndarray, n_in: int, hdim: int, wres_t: np.ndarray,
+             leak: float, oxy: np.ndarray, ocs: np.ndarray, init: np.ndarray, akind: int,
+             ap: np.ndarray, norm: np.ndarray, lim: np.ndarray, dt: float, margin: float,
+             out: np.ndarray) -> None:
+    n_frames, m = oxy.shape[0], oxy.shape[1]
+    for i in prange(genomes.shape[0]):
+        g = genomes[i]
+        inp = np.empty(n_in)
+        dist = np.empty(m)
+        order = np.empty(m, dtype=np.int64)
+        r = np.zeros(hdim, dtype=np.float32)
+        buf = np.empty(hdim, dtype=np.float32)
+        y = np.zeros(2)
+        x, yy, th, v, w = init[0], init[1], init[2], init[3], init[4]
+        c, s = math.cos(th), math.sin(th)
+        vp, wp = v, w
+        out[i, 0, 0] = x
+        out[i, 0, 1] = yy
+        for t in range(n_frames - 1):
+            perceive(x, yy, c, s, v, vp, w, wp, oxy[t], ocs[t], akind, ap, norm, inp, dist,
+                     order)
+            step(kind, g, n_in, hdim, inp, wres_t, leak, r, buf, y)
+            vn = min(max(v + lim[1] * y[0], 0.0), lim[0])
+            wn = min(max(w + lim[3] * y[1], -lim[2]), lim[2])
+            th = th + wn * dt
+            if th > math.pi:
+                th -= 2.0 * math.pi
+            elif th <= -math.pi:
+                th += 2.0 * math.pi
+            c, s = math.cos(th), math.sin(th)
+            nx = x + vn * dt * c
+            ny = yy + vn * dt * s
+            cx, cy = clamp_inside(nx, ny, akind, ap, margin)
+            if cx != nx or cy != ny:
+                vn = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2) / dt
+            vp, wp, v, w, x, yy = v, w, vn, wn, cx, cy
+            out[i, t + 1, 0] = x
+            out[i, t + 1, 1] = yy
+
+
+class KinematicSimulation:
+    """The robot as a point with a heading, moved exactly as its controller says."""
+
+    name = "kinematic"
+
+    def __init__(self, limits: MotionLimits | None = None, margin: float = 0.01):
+        self.limits = limits or MotionLimits()
+        self.margin = margin
+
+    def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
+                normalisation: Normalisation) -> np.ndarray:
+        genomes = as_weights(genomes)
+        if genomes.ndim != 2 or genomes.shape[1] != spec.n_params:
+            raise ValueError(f"genomes must be (P, {spec.n_params}), got {genomes.shape}")
+        if spec.n_inputs != scenario.n_inputs:
+            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
+                             f"{scenario.n_inputs} ({scenario.others_xy.shape[1]} other agents)")
+        akind, ap = arena_code(scenario.trial.arena)
+        out = np.empty((genomes.shape[0], scenario.n_frames, 2))
+        _rollout(spec.code, genomes, spec.n_inputs, spec.n_hidden, as_weights(spec.reservoir_t),
+                 spec.leak,
+                 scenario.others_xy, scenario.others_heading, scenario.init, akind, ap,
+                 normalisation.array(), self.limits.array(), scenario.trial.dt, self.margin, out)
+        return out
