@@ -10,8 +10,6 @@ arena, the frame rate and where the controller came from.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -19,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..atomic import _json_default, write_atomic
 from ..limits import MotionLimits
 from ..perception import Normalisation
 from .network import ESN, MLP, n_params
@@ -142,16 +141,7 @@ class Controller:
             arrays["Wres"] = self.spec.reservoir
         arrays["genome"] = np.asarray(self.genome, dtype=float)
         arrays["meta"] = np.array(json.dumps(self.meta(), default=_json_default))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-        os.close(fd)
-        try:
-            np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        return write_atomic(path, lambda f: np.savez(f, **arrays))
 
     @classmethod
     def load(cls, path: str | Path) -> Controller:
@@ -168,10 +158,3 @@ class Controller:
         return cls(spec, genome, Normalisation(**meta["normalisation"]),
                    MotionLimits(**meta["limits"]), meta["fps"], meta.get("info", {}))
 
-
-def _json_default(o: Any) -> Any:
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)

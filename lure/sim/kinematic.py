@@ -2,8 +2,9 @@
 
 Each frame the robot perceives the replayed agents, its controller gives the change
 of linear and angular speed, and the robot moves as a unicycle (``lure.controllers.spec.
-ACTION``). A move that would leave the arena is clamped to ``margin`` from the wall,
-and the speed the robot perceives next is the distance it really moved. Individuals run
+ACTION``). A move that would leave the arena is clamped to ``margin`` from the wall
+(and shortened back to the commanded length if the projection jumped further), and the
+speed the robot perceives next is the distance it really moved. Individuals run
 in parallel (numba ``prange``); a robot-step is one individual advanced one frame.
 """
 
@@ -58,7 +59,13 @@ def _rollout(kind: int, genomes: np.ndarray, n_in: int, hdim: int, wres_t: np.nd
             ny = yy + vn * dt * s
             cx, cy = clamp_inside(nx, ny, akind, ap, margin)
             if cx != nx or cy != ny:
-                vn = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2) / dt
+                moved = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2)
+                if moved > vn * dt:  # a radial projection in the ring can jump: shorten
+                    f = vn * dt / moved
+                    cx, cy = clamp_inside(x + (cx - x) * f, yy + (cy - yy) * f, akind, ap,
+                                          margin)
+                    moved = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2)
+                vn = moved / dt
             vp, wp, v, w, x, yy = v, w, vn, wn, cx, cy
             out[i, t + 1, 0] = x
             out[i, t + 1, 1] = yy

@@ -1,0 +1,64 @@
+"""Genomes in, biomimetic scores out: a simulation run in scenarios, scored like fish.
+
+The evaluation knows nothing of the optimiser; it maps a population (P, G) to the
+score S (P,) and the five feature similarities (P, 5), averaged over its scenarios.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from .controllers import ControllerSpec
+from .features import FEATURES
+from .perception import Normalisation
+from .score import FocalScorer, Scorer
+from .sim.base import Scenario, Simulation
+from .trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class Scores:
+    S: np.ndarray  # (P,)
+    features: np.ndarray  # (P, 5) in FEATURES order
+
+    def row(self, i: int) -> dict[str, float]:
+        return {**dict(zip(FEATURES, map(float, self.features[i]), strict=True)),
+                "S": float(self.S[i])}
+
+
+class Evaluation:
+    """Runs a population of controllers in each scenario and scores the robot's path."""
+
+    def __init__(self, simulation: Simulation, spec: ControllerSpec, scenarios: list[Scenario],
+                 scorer: Scorer, normalisation: Normalisation, threads: int = 2):
+        if not scenarios:
+            raise ValueError("an evaluation needs at least one scenario")
+        self.simulation, self.spec, self.scenarios = simulation, spec, scenarios
+        self.scorer, self.normalisation = scorer, normalisation
+        self.focal = [FocalScorer(scorer, s.trial, s.focal) for s in scenarios]
+        self.threads = threads
+        self.evaluations = 0
+
+    def paths(self, genomes: np.ndarray, k: int = 0) -> np.ndarray:
+        """Robot positions (P, T, 2) in scenario ``k``."""
+        return self.simulation.rollout(self.spec, genomes, self.scenarios[k], self.normalisation)
+
+    def __call__(self, genomes: np.ndarray) -> Scores:
+        genomes = np.atleast_2d(genomes)
+        total = np.zeros((len(genomes), len(FEATURES) + 1))
+        with ThreadPoolExecutor(self.threads) as pool:
+            for k, fs in enumerate(self.focal):
+                paths = self.paths(genomes, k)
+                rows = list(pool.map(fs.score, paths))
+                total += np.array([[r[f] for f in (*FEATURES, "S")] for r in rows])
+        self.evaluations += len(genomes) * len(self.scenarios)
+        mean = total / len(self.scenarios)
+        return Scores(S=mean[:, -1], features=mean[:, :-1])
+
+    def trajectories(self, genome: np.ndarray) -> list[Trajectory]:
+        """The scenarios' trials with the robot driven by ``genome``."""
+        return [fs.robot_trajectory(self.paths(genome[None], k)[0])
+                for k, fs in enumerate(self.focal)]

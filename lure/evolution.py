@@ -1,0 +1,180 @@
+"""One evolutionary run: config -> evaluation + optimiser -> run directory.
+
+A run directory holds ``config.json``, ``log.csv`` (one row per generation),
+``checkpoint.pkl`` (written atomically after every generation), ``best_controller.npz``
+(a self-describing controller, see ``lure.controllers.spec``) and, at the end,
+``result.json``. ``resume=True`` continues from the checkpoint and ends with exactly
+the result an uninterrupted run with the same seed gives: every random draw comes from
+state kept in the checkpoint, and evaluations are deterministic.
+"""
+
+from __future__ import annotations
+
+import csv
+import pickle
+import time
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from .atomic import write_json, write_pickle
+from .controllers import Controller, ControllerSpec
+from .evaluation import Evaluation
+from .features import FEATURES
+from .io import load_trials
+from .limits import MotionLimits
+from .optim import make_optimiser
+from .score import Scorer
+from .sim.base import default_normalisation, make_scenario
+
+PRESETS: dict[str, dict[str, int]] = {
+    "quick": {"population": 16, "generations": 12, "steps": 2700},
+    "paper": {"population": 60, "generations": 300, "steps": 27000},
+}
+CASES = {("cmaes", "mlp"): "Sim-MonoObj-MLP", ("nsga3", "mlp"): "Sim-MultiObj-MLP",
+         ("nsga3", "esn"): "Sim-MultiObj-ESN", ("cmaes", "esn"): "Sim-MonoObj-ESN"}
+LOG_COLUMNS = ["generation", "best_S", "mean_S", *FEATURES, "best_ever_S", "evaluations",
+               "seconds"]
+
+
+@dataclass
+class RunConfig:
+    """Everything that determines a run's result."""
+
+    algo: str = "nsga3"
+    controller: str = "mlp"
+    data: str = "default"
+    physics: bool = False
+    population: int = 60
+    generations: int = 300
+    steps: int = 27000
+    trials: list[int] | None = None  # None: run k uses trial k (mod the number of trials)
+    run: int = 0
+    seed: int = 0
+    sigma0: float = 0.5
+    focal: int = 0
+    physics_options: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def case(self) -> str:
+        sim = "Phys" if self.physics else "Sim"
+        return CASES.get((self.algo, self.controller), f"{self.algo}-{self.controller}") \
+            .replace("Sim-", f"{sim}-")
+
+    @property
+    def run_seed(self) -> int:
+        return self.seed + 1000 * self.run
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> RunConfig:
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+
+def make_simulation(config: RunConfig, limits: MotionLimits):
+    """The simulation backend: kinematic, or MuJoCo physics with ``physics=True``."""
+    if config.physics:
+        from .physics import PhysicsSimulation  # noqa: PLC0415 (mujoco only when asked)
+        return PhysicsSimulation(limits=limits, **config.physics_options)
+    from .sim import KinematicSimulation
+    return KinematicSimulation(limits)
+
+
+def build_evaluation(config: RunConfig, trials: list | None = None
+                     ) -> tuple[Evaluation, ControllerSpec]:
+    """The evaluation and controller architecture a config describes."""
+    trials = trials if trials is not None else load_trials(config.data)
+    limits = MotionLimits()
+    chosen = config.trials if config.trials is not None else [config.run % len(trials)]
+    bad = [k for k in chosen if not 0 <= k < len(trials)]
+    if bad:
+        raise ValueError(f"trial indices {bad} out of range: {config.data} has {len(trials)} "
+                         "trials (0-based)")
+    scenarios = [make_scenario(trials[k], config.focal, config.steps) for k in chosen]
+    fish_only = [t.agents(t.fish_indices) if t.robot_indices else t for t in trials]
+    scorer = Scorer(fish_only)
+    spec = ControllerSpec(config.controller, scenarios[0].n_inputs,
+                          reservoir_seed=config.run_seed)
+    norm = default_normalisation(scenarios[0].trial, limits)
+    return Evaluation(make_simulation(config, limits), spec, scenarios, scorer, norm), spec
+
+
+def _read_log(path: Path, upto: int) -> list[dict[str, str]]:
+    if not path.exists():
+        return []
+    with path.open() as f:
+        return [r for r in csv.DictReader(f) if int(r["generation"]) <= upto]
+
+
+def _write_log(path: Path, rows: list[dict[str, Any]]) -> None:
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, LOG_COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def evolve(config: RunConfig, out: str | Path, resume: bool = False, progress: bool = True,
+           trials: list | None = None) -> dict[str, Any]:
+    """Run (or resume) one evolution into ``out``; returns the result dictionary."""
+    out = Path(out)
+    ckpt_path, log_path = out / "checkpoint.pkl", out / "log.csv"
+    evaluation, spec = build_evaluation(config, trials)
+    start, elapsed, state = 0, 0.0, None
+    if resume and ckpt_path.exists():
+        with ckpt_path.open("rb") as f:
+            state = pickle.load(f)
+        saved = RunConfig.from_dict(state["config"])
+        if {**saved.to_dict(), "generations": 0} != {**config.to_dict(), "generations": 0}:
+            raise ValueError(f"{out}: --resume with a different configuration than the "
+                             f"checkpoint's ({ckpt_path})")
+        opt, start, elapsed = state["optimiser"], state["generation"] + 1, state["elapsed"]
+        evaluation.evaluations = state["evaluations"]
+        rows = _read_log(log_path, state["generation"])
+    else:
+        if (out / "result.json").exists() or ckpt_path.exists():
+            raise FileExistsError(f"{out} already holds a run; use --resume or another --out")
+        opt = make_optimiser(config.algo, spec.n_params, config.population, config.run_seed,
+                             config.sigma0)
+        rows = []
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "config.json", {**config.to_dict(), "case": config.case,
+                                     "n_params": spec.n_params, "n_inputs": spec.n_inputs})
+    _write_log(log_path, rows)
+    bar = tqdm(range(start, config.generations), initial=start, total=config.generations,
+               desc=config.case, unit="gen", disable=not progress, dynamic_ncols=True)
+    for gen in bar:
+        t0 = time.perf_counter()
+        genomes = opt.ask()
+        scores = evaluation(genomes)
+        opt.tell(genomes, scores.S, scores.features)
+        i = int(np.argmax(scores.S))
+        seconds = time.perf_counter() - t0
+        elapsed += seconds
+        row = {"generation": gen, "best_S": scores.S[i], "mean_S": float(scores.S.mean()),
+               **dict(zip(FEATURES, scores.features[i], strict=True)),
+               "best_ever_S": opt.best_fitness, "evaluations": evaluation.evaluations,
+               "seconds": round(seconds, 3)}
+        with log_path.open("a", newline="") as f:
+            csv.DictWriter(f, LOG_COLUMNS).writerow(row)
+        write_pickle(ckpt_path, {"config": config.to_dict(), "generation": gen,
+                                 "optimiser": opt, "evaluations": evaluation.evaluations,
+                                 "elapsed": elapsed})
+        bar.set_postfix(best_S=f"{opt.best_fitness:.4f}", gen_S=f"{scores.S[i]:.4f}")
+    bar.close()
+    best = evaluation(opt.best_genome[None])
+    controller = Controller(spec, opt.best_genome, evaluation.normalisation,
+                            evaluation.simulation.limits, evaluation.scenarios[0].trial.fps,
+                            info={"case": config.case, "config": config.to_dict(),
+                                  "best_S": float(best.S[0])})
+    controller.save(out / "best_controller.npz")
+    result = {"case": config.case, "best_S": float(best.S[0]), **best.row(0),
+              "generations": config.generations, "evaluations": evaluation.evaluations,
+              "seconds": round(elapsed, 2), "controller": "best_controller.npz"}
+    write_json(out / "result.json", result)
+    return result
