@@ -32,6 +32,7 @@ def config(**kw):
 def test_run_directory(tmp_path, trials, algo, controller):
     res = evolve(config(algo=algo, controller=controller), tmp_path, progress=False,
                  trials=trials)
+    assert 0 < res["best_S"] <= 1
     for name in ("config.json", "log.csv", "checkpoint.pkl", "best_controller.npz",
                  "result.json"):
         assert (tmp_path / name).exists(), name
