@@ -1,0 +1,88 @@
+#!/usr/bin/env python
+"""Benchmarks of the project's hot paths (not timed tests).
+
+    python scripts/bench.py [--json] [--only NAME ...] [--repeat N]
+
+- kinematic: the fused kinematic rollout of a population of 60 MLPs over a 30-minute
+  trial (27,000 frames), in robot-steps per second (one robot-step = one agent
+  advanced one frame with its controller), plus the whole evaluation with scoring;
+- paper protocol projections from those figures.
+``--json`` prints one flat object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+PAPER = {"population": 60, "generations": 300, "steps": 27000, "runs": 10, "cases": 3}
+
+
+def best_time(fn, repeat: int) -> float:
+    fn()  # warm-up: numba compilation, caches
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bench_kinematic(repeat: int) -> dict[str, float]:
+    from lure.controllers import ControllerSpec
+    from lure.datasets import default
+    from lure.evaluation import Evaluation
+    from lure.score import Scorer
+    from lure.sim import KinematicSimulation, make_scenario
+    from lure.sim.base import default_normalisation
+
+    trials = default()
+    sc = make_scenario(trials[0], 0)
+    sim = KinematicSimulation()
+    out: dict[str, float] = {}
+    for kind in ("mlp", "esn"):
+        spec = ControllerSpec(kind, sc.n_inputs)
+        norm = default_normalisation(sc.trial, sim.limits)
+        genomes = np.random.default_rng(0).normal(0, 0.3, (PAPER["population"], spec.n_params))
+        t = best_time(lambda: sim.rollout(spec, genomes, sc, norm), repeat)  # noqa: B023
+        steps = genomes.shape[0] * (sc.n_frames - 1)
+        key = "kinematic_robot_steps_per_s" if kind == "mlp" else "kinematic_esn_robot_steps_per_s"
+        out[key] = steps / t
+        if kind == "mlp":
+            ev = Evaluation(sim, spec, [sc], Scorer(trials), norm)
+            te = best_time(lambda: ev(genomes), repeat)  # noqa: B023
+            out["kinematic_eval_robot_steps_per_s"] = steps / te
+            out["kinematic_generation_s"] = te
+            gens = PAPER["generations"]
+            out["paper_run_kinematic_min"] = te * gens / 60
+            out["paper_protocol_kinematic_h"] = te * gens * PAPER["runs"] * PAPER["cases"] / 3600
+    return out
+
+
+BENCHES = {"kinematic": bench_kinematic}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--json", action="store_true", help="print one flat JSON object")
+    ap.add_argument("--only", nargs="+", choices=sorted(BENCHES), help="run only these")
+    ap.add_argument("--repeat", type=int, default=3, help="timed repetitions (best is kept)")
+    args = ap.parse_args(argv)
+    results: dict[str, float] = {}
+    for name in args.only or list(BENCHES):
+        r = BENCHES[name](args.repeat)
+        results.update(r)
+        if not args.json:
+            for k, v in r.items():
+                print(f"{k:<40} {v:>16,.3f}")
+    if args.json:
+        print(json.dumps(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
