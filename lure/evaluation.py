@@ -6,15 +6,15 @@ score S (P,) and the five feature similarities (P, 5), averaged over its scenari
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from .controllers import ControllerSpec
 from .features import FEATURES
+from .focal import FocalScorer
 from .perception import Normalisation
-from .score import FocalScorer, Scorer
+from .score import Scorer
 from .sim.base import Scenario, Simulation
 from .trajectory import Trajectory
 
@@ -33,13 +33,12 @@ class Evaluation:
     """Runs a population of controllers in each scenario and scores the robot's path."""
 
     def __init__(self, simulation: Simulation, spec: ControllerSpec, scenarios: list[Scenario],
-                 scorer: Scorer, normalisation: Normalisation, threads: int = 2):
+                 scorer: Scorer, normalisation: Normalisation):
         if not scenarios:
             raise ValueError("an evaluation needs at least one scenario")
         self.simulation, self.spec, self.scenarios = simulation, spec, scenarios
         self.scorer, self.normalisation = scorer, normalisation
         self.focal = [FocalScorer(scorer, s.trial, s.focal) for s in scenarios]
-        self.threads = threads
         self.evaluations = 0
 
     def paths(self, genomes: np.ndarray, k: int = 0) -> np.ndarray:
@@ -49,11 +48,8 @@ class Evaluation:
     def __call__(self, genomes: np.ndarray) -> Scores:
         genomes = np.atleast_2d(genomes)
         total = np.zeros((len(genomes), len(FEATURES) + 1))
-        with ThreadPoolExecutor(self.threads) as pool:
-            for k, fs in enumerate(self.focal):
-                paths = self.paths(genomes, k)
-                rows = list(pool.map(fs.score, paths))
-                total += np.array([[r[f] for f in (*FEATURES, "S")] for r in rows])
+        for k, fs in enumerate(self.focal):
+            total += fs.score_batch(self.paths(genomes, k))
         self.evaluations += len(genomes) * len(self.scenarios)
         mean = total / len(self.scenarios)
         return Scores(S=mean[:, -1], features=mean[:, :-1])

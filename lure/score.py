@@ -20,20 +20,13 @@ robot that is faster than any fish is penalised instead of having its samples ig
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .arena import Arena
-from .features import (
-    FEATURES,
-    feature_samples,
-    finite,
-    heading_sums,
-    pair_distances,
-    polarisation_from_sums,
-)
-from .trajectory import FISH, ROBOT, Trajectory
+from .features import FEATURES, feature_samples
+from .trajectory import Trajectory
 
 N_BINS = 30
 SPEED_RANGE = (0.0, 0.30)  # m/s
@@ -112,6 +105,18 @@ def similarity(counts: Mapping[str, np.ndarray], reference: Mapping[str, np.ndar
     return out
 
 
+def similarity_batch(counts: np.ndarray, reference: Mapping[str, np.ndarray]) -> np.ndarray:
+    """``similarity`` for many candidates: counts (P, 5, bins) -> (P, 6) as I_D..I_W, S."""
+    ref = np.stack([reference[k] for k in FEATURES])
+    ref = np.sqrt(ref / ref.sum(axis=1, keepdims=True))
+    total = counts.sum(axis=2, keepdims=True)
+    if np.any(total <= 0):
+        raise ValueError("Hellinger distance of an empty histogram")
+    h = np.sqrt(((np.sqrt(counts / total) - ref) ** 2).sum(axis=2) / 2.0)
+    i = 1.0 - np.minimum(h, 1.0)
+    return np.column_stack([i, np.prod(i, axis=1) ** (1.0 / len(FEATURES))])
+
+
 def _check_samples(traj: Trajectory, samples: Mapping[str, np.ndarray]) -> None:
     empty = [k for k in FEATURES if len(samples[k]) == 0]
     if empty:
@@ -170,51 +175,3 @@ def summarise(scores: Sequence[Mapping[str, float]]) -> dict[str, dict[str, floa
     sd = arr.std(axis=0, ddof=1) if len(arr) > 1 else np.zeros(len(keys))
     return {k: {"mean": float(arr[:, i].mean()), "sd": float(sd[i])} for i, k in enumerate(keys)}
 
-
-class FocalScorer:
-    """Scores many robot paths in one trial fast: the fish-only parts are counted once.
-
-    ``score(robot_xy)`` equals ``scorer.score(trial with the focal agent's positions
-    replaced by robot_xy and its role set to robot)`` — tests check it — but only the
-    robot's own samples are computed per call.
-    """
-
-    def __init__(self, scorer: Scorer, trial: Trajectory, focal: int):
-        self.scorer, self.trial, self.focal = scorer, trial, focal
-        others = [i for i in range(trial.n_agents) if i != focal]
-        fish = trial.agents(others)
-        self.fish_xy = fish.positions
-        self.d_fish = scorer.bins.count("D", finite(pair_distances(fish.positions)))
-        self.cos_sum, self.sin_sum, self.n_heading = heading_sums(fish.heading)
-
-    def robot_trajectory(self, robot_xy: np.ndarray) -> Trajectory:
-        """The trial with the focal fish replaced by the robot path (T, 2)."""
-        pos = self.trial.positions.copy()
-        pos[:, self.focal] = robot_xy
-        roles = [FISH] * self.trial.n_agents
-        roles[self.focal] = ROBOT
-        return replace(self.trial, positions=pos, roles=tuple(roles), quality=None,
-                       provenance={**self.trial.provenance, "robot_replaces": self.focal})
-
-    def counts(self, robot_xy: np.ndarray) -> dict[str, np.ndarray]:
-        bins = self.scorer.bins
-        robot = replace(self.trial, positions=np.asarray(robot_xy, float)[:, None, :],
-                        roles=(ROBOT,), quality=None)
-        d = robot.positions - self.fish_xy
-        h = robot.heading[:, 0]
-        ok = np.isfinite(h)
-        hz = np.where(ok, h, 0.0)
-        pol = polarisation_from_sums(self.cos_sum + np.where(ok, np.cos(hz), 0.0),
-                                     self.sin_sum + np.where(ok, np.sin(hz), 0.0),
-                                     self.n_heading + ok)
-        samples = {"L": finite(robot.speed), "A": finite(robot.angular_speed),
-                   "W": finite(robot.wall_distance), "P": finite(pol)}
-        out = {k: bins.count(k, samples[k]) for k in ("L", "A", "P", "W")}
-        out["D"] = self.d_fish + bins.count("D", finite(np.hypot(d[..., 0], d[..., 1])))
-        empty = [k for k in FEATURES if out[k].sum() == 0]
-        if empty:
-            raise ValueError(f"{self.trial.name}: no finite samples for feature(s) {empty}")
-        return out
-
-    def score(self, robot_xy: np.ndarray) -> dict[str, float]:
-        return self.scorer.score_counts(self.counts(robot_xy))

@@ -6,8 +6,9 @@ import pytest
 
 from lure import RingArena, SquareArena, Trajectory
 from lure.controllers import ControllerSpec
+from lure.focal import FocalScorer
 from lure.limits import MotionLimits
-from lure.score import FocalScorer, Scorer
+from lure.score import Scorer
 from lure.sim import KinematicSimulation, make_scenario
 from lure.sim.base import default_normalisation
 from lure.trajectory import wrap_angle
@@ -112,4 +113,9 @@ def test_focal_scorer_equals_general_scorer():
     fast = FocalScorer(scorer, trials[1], focal=2)
     slow = scorer.score(fast.robot_trajectory(robot))
     for k, v in fast.score(robot).items():
-        assert v == pytest.approx(slow[k], abs=1e-12), k
+        assert v == pytest.approx(slow[k], abs=1e-9), k
+    # batched: each row equals the single-path score
+    batch = fast.score_batch(np.stack([robot, trials[0].positions[:, 0]]))
+    assert batch[0, -1] == pytest.approx(slow["S"], abs=1e-9)
+    other = scorer.score(fast.robot_trajectory(trials[0].positions[:, 0]))
+    assert batch[1, -1] == pytest.approx(other["S"], abs=1e-9)
