@@ -18,7 +18,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from numba import prange
 
 from .geometry import nearest_wall
 from .jit import kernel
@@ -107,16 +106,16 @@ def perceive(px: float, py: float, c: float, s: float, v: float, v_prev: float, 
     out[k + 6] = w_prev / norm[3]
 
 
-@kernel(parallel=True)
+@kernel()
 def perceive_batch(state: np.ndarray, oxy: np.ndarray, ocs: np.ndarray, kind: int,
                    ap: np.ndarray, norm: np.ndarray, out: np.ndarray) -> None:
-    """Inputs for P focal agents at once.
+    """Inputs for P focal agents at once (serial: P small steps, called once per frame).
 
     ``state`` (P, 7): x, y, heading, v, v_prev, w, w_prev; ``oxy`` (P, M, 2) and
     ``ocs`` (P, M, 2) the other agents seen by each; ``out`` (P, n_inputs).
     """
     p_count, m = oxy.shape[0], oxy.shape[1]
-    for i in prange(p_count):
+    for i in range(p_count):
         dist = np.empty(m)
         order = np.empty(m, dtype=np.int64)
         st = state[i]

@@ -20,7 +20,6 @@ below 1e-6 against ``numpy.tanh``.
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
 
 from ..jit import kernel
 
@@ -126,13 +125,13 @@ def step(kind: int, g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, wres_t: 
         esn_step(g, n_in, hdim, x, wres_t, leak, r, buf, y)
 
 
-@kernel(parallel=True)
+@kernel()
 def step_batch(kind: int, genomes: np.ndarray, n_in: int, hdim: int, x: np.ndarray,
                wres_t: np.ndarray, leak: float, r: np.ndarray, y: np.ndarray) -> None:
     """One step for a population: ``x`` (P, n_in), ``r`` (P, hdim), ``y`` (P, 2) in place.
 
     ``genomes``, ``wres_t`` and ``r`` are float32 (``as_weights``).
     """
-    for i in prange(genomes.shape[0]):
+    for i in range(genomes.shape[0]):
         buf = np.empty(hdim, dtype=np.float32)
         step(kind, genomes[i], n_in, hdim, x[i], wres_t, leak, r[i], buf, y[i])

@@ -1,0 +1,216 @@
+"""The physics simulation: the same interface as the kinematic one, in MuJoCo.
+
+For each camera frame the controllers of the whole population are evaluated batched
+(numba kernels shared with the kinematic simulation) on what each robot perceives — its
+lure's tracked pose and the replayed fish — giving target (v, w) for the lure; wheel
+speeds follow from differential-drive kinematics, and one multi-threaded
+``mujoco.rollout`` advances every individual ``substeps`` physics steps with the
+replayed fish as mocap inputs. The robot's trajectory is the lure's physical position,
+sampled at 15 FPS. Nothing calls back into Python within a frame.
+
+The controller's own speed inputs are the lure's measured speeds over the last frame
+(distance moved / dt and heading change / dt), exactly as the kinematic robot perceives
+the distance it really moved; the next command adds the network's change to them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from ..controllers import ControllerSpec, step_batch
+from ..controllers.network import as_weights
+from ..geometry import arena_code
+from ..limits import MotionLimits
+from ..perception import Normalisation, perceive_batch
+from ..sim.base import Scenario
+from ..trajectory import wrap_angle
+from .model import compile_model
+from .params import PhysicsParams
+from .physics import CONTROL_SPEC, FULL, LurePhysics
+from .randomise import NOMINAL, Randomisation
+
+WARNINGS = {  # MuJoCo warnings that make an evaluation invalid
+    mujoco.mjtWarning.mjWARN_BADQACC: "instability (bad qacc)",
+    mujoco.mjtWarning.mjWARN_BADQPOS: "instability (bad qpos)",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "instability (bad qvel)",
+    mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
+    mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full",
+}
+
+
+class PhysicsError(RuntimeError):
+    """A physics evaluation went wrong; names the individual(s) and the frame."""
+
+
+class PhysicsSimulation:
+    """MuJoCo simulation of the carrier robot, the magnet coupling and the lure."""
+
+    name = "physics"
+
+    def __init__(self, limits: MotionLimits | None = None, params: PhysicsParams | None = None,
+                 randomisation: Randomisation | None = None, seed: int = 0,
+                 threads: int | None = None):
+        self.limits = limits or MotionLimits()
+        self.params = params or PhysicsParams()
+        self.randomisation = randomisation or NOMINAL
+        self.seed = seed
+        self.threads = threads or int(os.environ.get("LURE_PHYSICS_THREADS", os.cpu_count() or 1))
+        self._pool: mj_rollout.Rollout | None = None
+        self.last: dict[str, np.ndarray] = {}
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+    def __del__(self) -> None:
+        self.close()
+
+    def _models(self, scenario: Scenario, p_count: int
+                ) -> tuple[list[mujoco.MjModel], np.ndarray]:
+        """One model per individual (randomised draws) and each one's latency."""
+        arena, n_fish = scenario.trial.arena, scenario.others_xy.shape[1]
+        if self.randomisation == NOMINAL:
+            return [compile_model(arena, n_fish, self.params)] * p_count, np.zeros(p_count, int)
+        rng = np.random.default_rng([self.seed, scenario.n_frames, scenario.focal])
+        models, lat = [], []
+        for _ in range(p_count):
+            params, latency = self.randomisation.draw(self.params, rng)
+            models.append(compile_model(arena, n_fish, params))
+            lat.append(latency)
+        return models, np.array(lat)
+
+    def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
+                normalisation: Normalisation) -> np.ndarray:
+        """Lure positions (P, T, 2) of each genome's robot in the scenario."""
+        genomes = as_weights(np.atleast_2d(genomes))
+        if spec.n_inputs != scenario.n_inputs:
+            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
+                             f"{scenario.n_inputs}")
+        p_count, n_frames = genomes.shape[0], scenario.n_frames
+        models, latency = self._models(scenario, p_count)
+        phys = LurePhysics(models[0])
+        sub = self.params.substeps
+        dt = scenario.trial.dt
+        if not math.isclose(sub * models[0].opt.timestep, dt, rel_tol=1e-9):
+            raise ValueError(f"{scenario.trial.name}: {scenario.trial.fps} FPS does not match "
+                             f"the physics frame of {sub} x {models[0].opt.timestep} s")
+        datas = self._datas(models[0])
+        state = self._initial_state(models, scenario.init[:3])
+        akind, ap = arena_code(scenario.trial.arena)
+        noise = self.randomisation.tracking_noise
+        rng = np.random.default_rng([self.seed, 1, n_frames])
+        lim = self.limits
+        paths = np.empty((p_count, n_frames, 2))
+        heading = np.empty((p_count, n_frames))
+        pose = phys.lure_pose(state)
+        paths[:, 0], heading[:, 0] = pose[:, :2], pose[:, 2]
+        # perception state: x, y, heading, v, v_prev, w, w_prev
+        percept = np.zeros((p_count, 7))
+        percept[:, 3] = percept[:, 4] = scenario.init[3]
+        r = np.zeros((p_count, spec.n_hidden), np.float32)
+        y = np.zeros((p_count, 2))
+        inputs = np.empty((p_count, spec.n_inputs))
+        wres = as_weights(spec.reservoir_t)
+        depth = int(latency.max()) + 1
+        queue = np.zeros((depth, p_count, 2))  # commanded (v, w) of the last frames
+        queue[:, :, 0] = scenario.init[3]
+        out = np.empty((p_count, sub, phys.state_size))
+        control = np.empty((p_count, sub, phys.control_size))
+        for t in range(n_frames - 1):
+            percept[:, 0:2] = paths[:, t]
+            percept[:, 2] = wrap_angle(heading[:, t])
+            oxy = np.broadcast_to(scenario.others_xy[t], (p_count, *scenario.others_xy.shape[1:]))
+            if noise > 0:
+                percept[:, 0:2] += rng.normal(0, noise, (p_count, 2))
+                oxy = oxy + rng.normal(0, noise, oxy.shape)
+            ocs = np.broadcast_to(scenario.others_heading[t], oxy.shape)
+            perceive_batch(percept, np.ascontiguousarray(oxy), np.ascontiguousarray(ocs), akind,
+                           ap, normalisation.array(), inputs)
+            step_batch(spec.code, genomes, spec.n_inputs, spec.n_hidden, inputs, wres, spec.leak,
+                       r, y)
+            queue = np.roll(queue, 1, axis=0)
+            queue[0, :, 0] = np.clip(percept[:, 3] + lim.dv_max * y[:, 0], 0.0, lim.v_max)
+            queue[0, :, 1] = np.clip(percept[:, 5] + lim.dw_max * y[:, 1], -lim.w_max, lim.w_max)
+            wheels = self.wheel_speeds(queue[latency, np.arange(p_count)])
+            fish_t = min(t + 1, n_frames - 1)
+            fish_h = np.arctan2(scenario.others_heading[fish_t, :, 1],
+                                scenario.others_heading[fish_t, :, 0])
+            control[:] = phys.control(wheels, scenario.others_xy[fish_t], fish_h)[:, None, :]
+            self._pool.rollout(models, datas, state, control, control_spec=CONTROL_SPEC,
+                               skip_checks=True, nstep=sub, state=out)
+            state = out[:, -1]
+            self._check(datas, state, t, phys, sub)
+            pose = phys.lure_pose(state)
+            paths[:, t + 1], heading[:, t + 1] = pose[:, :2], pose[:, 2]
+            moved = paths[:, t + 1] - paths[:, t]
+            percept[:, 4], percept[:, 6] = percept[:, 3], percept[:, 5]
+            percept[:, 3] = np.hypot(moved[:, 0], moved[:, 1]) / dt
+            percept[:, 5] = wrap_angle(heading[:, t + 1] - heading[:, t]) / dt
+        self.last = {"heading": heading, "latency": latency}
+        return paths
+
+    def wheel_speeds(self, command: np.ndarray) -> np.ndarray:
+        """Differential drive: target (v, w) (..., 2) -> left, right wheel speeds (rad/s)."""
+        half, radius = self.params.wheel_base / 2, self.params.wheel_radius
+        v, w = command[..., 0], command[..., 1]
+        return np.stack([v - w * half, v + w * half], axis=-1) / radius
+
+    def _datas(self, model: mujoco.MjModel) -> list[mujoco.MjData]:
+        if self._pool is None:
+            self._pool = mj_rollout.Rollout(nthread=self.threads)
+        return [mujoco.MjData(model) for _ in range(self.threads)]
+
+    def _initial_state(self, models: list[mujoco.MjModel], pose: np.ndarray) -> np.ndarray:
+        """Full-physics states with lure and carrier together, at rest, at ``pose``."""
+        state = np.empty((len(models), mujoco.mj_stateSize(models[0], FULL)))
+        for i, m in enumerate(models):
+            d = mujoco.MjData(m)
+            LurePhysics(m).place(d, np.asarray(pose[:2], float), float(pose[2]))
+            mujoco.mj_getState(m, d, state[i], FULL)
+        return state
+
+    def drive(self, scenario: Scenario, commands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Open loop: commanded (v, w) per frame (P, T-1, 2) -> lure and carrier (x, y, yaw)
+        per frame (P, T, 3) each, in one ``rollout`` call (the raw engine throughput)."""
+        commands = np.asarray(commands, dtype=float)
+        p_count, n = commands.shape[0], commands.shape[1]
+        models, _ = self._models(scenario, p_count)
+        phys = LurePhysics(models[0])
+        datas = self._datas(models[0])
+        state0 = self._initial_state(models, scenario.init[:3])
+        sub = self.params.substeps
+        control = np.empty((p_count, n * sub, phys.control_size))
+        xy, cs = scenario.others_xy, scenario.others_heading
+        for t in range(n):
+            fish_t = min(t + 1, scenario.n_frames - 1)
+            control[:, t * sub:(t + 1) * sub] = phys.control(
+                self.wheel_speeds(commands[:, t]), xy[fish_t],
+                np.arctan2(cs[fish_t, :, 1], cs[fish_t, :, 0]))[:, None, :]
+        out = np.empty((p_count, n * sub, phys.state_size))
+        self._pool.rollout(models, datas, state0, control, control_spec=CONTROL_SPEC,
+                           skip_checks=True, nstep=n * sub, state=out)
+        frames = np.concatenate([state0[:, None], out[:, sub - 1::sub]], axis=1)
+        lure = phys.lure_pose(frames)
+        carrier = np.concatenate([phys.carrier_xy(frames),
+                                  frames[..., 1 + phys.qpos["carrier_yaw"]][..., None]], axis=-1)
+        return lure, carrier
+
+    def _check(self, datas: list[mujoco.MjData], state: np.ndarray, frame: int,
+               phys: LurePhysics, substeps: int) -> None:
+        """Fail loudly on NaN, a reset after instability, or a full buffer."""
+        bad = np.flatnonzero(~np.isfinite(state).all(axis=1))
+        expected = (frame + 1) * substeps * phys.model.opt.timestep
+        reset = np.flatnonzero(np.abs(phys.time(state) - expected) > 1e-6)
+        problems = [text for w, text in WARNINGS.items() for d in datas
+                    if d.warning[w].number > 0]
+        if bad.size or reset.size or problems:
+            who = sorted(set(bad.tolist()) | set(reset.tolist()))
+            raise PhysicsError(f"physics failed at frame {frame} (t = {expected:.3f} s): "
+                               f"{', '.join(sorted(set(problems))) or 'non-finite state'}; "
+                               f"individual(s) {who or 'unknown'}")
