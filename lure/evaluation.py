@@ -38,7 +38,7 @@ class Evaluation:
             raise ValueError("an evaluation needs at least one scenario")
         self.simulation, self.spec, self.scenarios = simulation, spec, scenarios
         self.scorer, self.normalisation = scorer, normalisation
-        self.focal = [FocalScorer(scorer, s.trial, s.focal) for s in scenarios]
+        self.focal = [FocalScorer(scorer, s.trial, s.focal, s.index) for s in scenarios]
         self.evaluations = 0
 
     def paths(self, genomes: np.ndarray, k: int = 0) -> np.ndarray:

@@ -34,6 +34,19 @@ PRESETS: dict[str, dict[str, int]] = {
     "quick": {"population": 16, "generations": 12, "steps": 2700},
     "paper": {"population": 60, "generations": 300, "steps": 27000},
 }
+# physics costs ~16 MuJoCo steps per frame: its quick preset is smaller to stay at minutes
+PHYSICS_PRESETS: dict[str, dict[str, int]] = {
+    "quick": {"population": 12, "generations": 10, "steps": 1350},
+    "paper": PRESETS["paper"],
+}
+
+
+def preset(name: str, physics: bool = False) -> dict[str, int]:
+    """Population, generations and steps of a named preset."""
+    table = PHYSICS_PRESETS if physics else PRESETS
+    if name not in table:
+        raise ValueError(f"unknown preset {name!r}; expected one of {sorted(table)}")
+    return dict(table[name])
 CASES = {("cmaes", "mlp"): "Sim-MonoObj-MLP", ("nsga3", "mlp"): "Sim-MultiObj-MLP",
          ("nsga3", "esn"): "Sim-MultiObj-ESN", ("cmaes", "esn"): "Sim-MonoObj-ESN"}
 LOG_COLUMNS = ["generation", "best_S", "mean_S", *FEATURES, "best_ever_S", "evaluations",
@@ -96,13 +109,20 @@ def build_evaluation(config: RunConfig, trials: list | None = None
     if bad:
         raise ValueError(f"trial indices {bad} out of range: {config.data} has {len(trials)} "
                          "trials (0-based)")
-    scenarios = [make_scenario(trials[k], config.focal, config.steps) for k in chosen]
+    scenarios = [make_scenario(trials[k], config.focal, config.steps, index=k) for k in chosen]
     fish_only = [t.agents(t.fish_indices) if t.robot_indices else t for t in trials]
     scorer = Scorer(fish_only)
     spec = ControllerSpec(config.controller, scenarios[0].n_inputs,
                           reservoir_seed=config.run_seed)
     norm = default_normalisation(scenarios[0].trial, limits)
     return Evaluation(make_simulation(config, limits), spec, scenarios, scorer, norm), spec
+
+
+def data_provenance(evaluation: Evaluation) -> list[dict[str, Any]]:
+    """Where each scenario's trial came from (file, format, or the synthetic data's key)."""
+    keep = ("source", "name", "format", "cache_key", "seed", "model_version")
+    return [{k: v for k, v in s.trial.provenance.items() if k in keep}
+            for s in evaluation.scenarios]
 
 
 def _read_log(path: Path, upto: int) -> list[dict[str, str]]:
@@ -144,7 +164,8 @@ def evolve(config: RunConfig, out: str | Path, resume: bool = False, progress: b
         rows = []
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "config.json", {**config.to_dict(), "case": config.case,
-                                     "n_params": spec.n_params, "n_inputs": spec.n_inputs})
+                                     "n_params": spec.n_params, "n_inputs": spec.n_inputs,
+                                     "data_provenance": data_provenance(evaluation)})
     _write_log(log_path, rows)
     bar = tqdm(range(start, config.generations), initial=start, total=config.generations,
                desc=config.case, unit="gen", disable=not progress, dynamic_ncols=True)

@@ -83,10 +83,16 @@ def robot_counts(paths: np.ndarray, fish: np.ndarray, csum: np.ndarray, ssum: np
 
 
 class FocalScorer:
-    """Scores robot paths (P, T, 2) replacing agent ``focal`` of ``trial``."""
+    """Scores robot paths (P, T, 2) replacing agent ``focal`` of ``trial``.
 
-    def __init__(self, scorer: Scorer, trial: Trajectory, focal: int):
+    ``exclude``: index of ``trial`` among the scorer's reference trials, left out of the
+    reference pool (as the Control leaves each trial out), so the robot is never compared
+    with the very fish it replaces.
+    """
+
+    def __init__(self, scorer: Scorer, trial: Trajectory, focal: int, exclude: int | None = None):
         self.scorer, self.trial, self.focal = scorer, trial, focal
+        self.reference = scorer.reference_without(exclude)
         others = [i for i in range(trial.n_agents) if i != focal]
         fish = trial.agents(others)
         self.fish_xy = np.ascontiguousarray(fish.positions)
@@ -116,15 +122,11 @@ class FocalScorer:
         robot_counts(paths, self.fish_xy, self.cos_sum, self.sin_sum, self.n_heading,
                      self.arena[0], self.arena[1], self.lo, self.hi, nb, self.trial.dt, out)
         out[:, D] += self.d_fish
-        empty = np.flatnonzero((out.sum(axis=2) == 0).any(axis=1))
-        if empty.size:
-            raise ValueError(f"{self.trial.name}: robot path(s) {empty.tolist()} give no "
-                             "finite samples for some feature")
         return out
 
     def score_batch(self, paths: np.ndarray) -> np.ndarray:
         """(P, 6): I_D, I_L, I_A, I_P, I_W and S of each robot path."""
-        return similarity_batch(self.counts(paths), self.scorer.reference)
+        return similarity_batch(self.counts(paths), self.reference)
 
     def score(self, robot_xy: np.ndarray) -> dict[str, float]:
         row = self.score_batch(np.asarray(robot_xy)[None])[0]

@@ -106,14 +106,17 @@ def similarity(counts: Mapping[str, np.ndarray], reference: Mapping[str, np.ndar
 
 
 def similarity_batch(counts: np.ndarray, reference: Mapping[str, np.ndarray]) -> np.ndarray:
-    """``similarity`` for many candidates: counts (P, 5, bins) -> (P, 6) as I_D..I_W, S."""
+    """``similarity`` for many candidates: counts (P, 5, bins) -> (P, 6) as I_D..I_W, S.
+
+    A candidate with no sample of a feature (a robot that never moves has no heading,
+    hence no angular speed) is as dissimilar as can be on it: I = 0.
+    """
     ref = np.stack([reference[k] for k in FEATURES])
     ref = np.sqrt(ref / ref.sum(axis=1, keepdims=True))
     total = counts.sum(axis=2, keepdims=True)
-    if np.any(total <= 0):
-        raise ValueError("Hellinger distance of an empty histogram")
-    h = np.sqrt(((np.sqrt(counts / total) - ref) ** 2).sum(axis=2) / 2.0)
-    i = 1.0 - np.minimum(h, 1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h = np.sqrt(((np.sqrt(counts / total) - ref) ** 2).sum(axis=2) / 2.0)
+    i = np.where(total[..., 0] > 0, 1.0 - np.minimum(h, 1.0), 0.0)
     return np.column_stack([i, np.prod(i, axis=1) ** (1.0 / len(FEATURES))])
 
 
@@ -151,12 +154,18 @@ class Scorer:
     def score_counts(self, counts: Mapping[str, np.ndarray]) -> dict[str, float]:
         return similarity(counts, self.reference)
 
+    def reference_without(self, k: int | None) -> dict[str, np.ndarray]:
+        """Pooled reference counts leaving trial ``k`` out (all trials for None or when
+        there is only one)."""
+        if k is None or len(self.trial_counts) < 2:
+            return self.reference
+        return {f: self.reference[f] - self.trial_counts[k][f] for f in FEATURES}
+
     def control(self) -> list[dict[str, float]]:
         """Leave-one-out Control: each reference trial against the pool of the others."""
         if len(self.trial_counts) < 2:
             raise ValueError("the Control needs at least two reference trials")
-        return [similarity(c, {k: self.reference[k] - c[k] for k in FEATURES})
-                for c in self.trial_counts]
+        return [similarity(c, self.reference_without(i)) for i, c in enumerate(self.trial_counts)]
 
 
 def group_samples(traj: Trajectory) -> dict[str, np.ndarray]:

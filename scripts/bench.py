@@ -6,6 +6,9 @@
 - kinematic: the fused kinematic rollout of a population of 60 MLPs over a 30-minute
   trial (27,000 frames), in robot-steps per second (one robot-step = one agent
   advanced one frame with its controller), plus the whole evaluation with scoring;
+- physics: the closed-loop MuJoCo evaluation against the raw engine (a pure rollout of
+  the same model with precomputed controls), in physics steps per second, the time of a
+  30-minute episode and the projected time of the paper's protocol;
 - paper protocol projections from those figures.
 ``--json`` prints one flat object.
 """
@@ -63,7 +66,49 @@ def bench_kinematic(repeat: int) -> dict[str, float]:
     return out
 
 
-BENCHES = {"kinematic": bench_kinematic}
+def bench_physics(repeat: int, population: int = 16, frames: int = 300) -> dict[str, float]:
+    """Closed-loop physics evaluation against a pure rollout of the same model.
+
+    Both advance ``population`` robots ``frames`` camera frames (16 MuJoCo steps each) in
+    the same scene; the engine figure is one ``mujoco.rollout`` call with precomputed
+    controls (here the commands the closed loop produced), the evaluation figure includes
+    perception, controllers and scoring between frames.
+    """
+    from lure.controllers import ControllerSpec
+    from lure.datasets import default
+    from lure.evaluation import Evaluation
+    from lure.physics import PhysicsSimulation
+    from lure.score import Scorer
+    from lure.sim import make_scenario
+    from lure.sim.base import default_normalisation
+
+    trials = default()
+    sc = make_scenario(trials[0], 0, frames)
+    sim = PhysicsSimulation()
+    spec = ControllerSpec("mlp", sc.n_inputs)
+    norm = default_normalisation(sc.trial, sim.limits)
+    genomes = np.random.default_rng(0).normal(0, 0.3, (population, spec.n_params))
+    ev = Evaluation(sim, spec, [sc], Scorer(trials), norm)
+    t_eval = best_time(lambda: ev(genomes), repeat)
+    paths = ev.paths(genomes)
+    moved = np.diff(paths, axis=1)
+    commands = np.stack([np.hypot(moved[..., 0], moved[..., 1]) * 15,
+                         np.diff(np.unwrap(sim.last["heading"], axis=1), axis=1) * 15], -1)
+    t_engine = best_time(lambda: sim.drive(sc, commands), repeat)
+    sim.close()
+    steps = population * (frames - 1) * sim.params.substeps
+    episode_s = t_eval / population * (27000 / frames)
+    return {
+        "physics_steps_per_s": steps / t_eval,
+        "engine_steps_per_s": steps / t_engine,
+        "physics_vs_engine": t_engine / t_eval,
+        "physics_ms_per_episode": 1000 * episode_s,
+        "paper_protocol_physics_h": episode_s * PAPER["population"] * PAPER["generations"]
+        * PAPER["runs"] * PAPER["cases"] / 3600,
+    }
+
+
+BENCHES = {"kinematic": bench_kinematic, "physics": bench_physics}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from lure.evolution import PRESETS, RunConfig, evolve
+from lure.evolution import PRESETS, RunConfig, evolve, preset
 from lure.io import load_trials
 
 
@@ -31,8 +31,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                     help="trials the robot is evolved in and scored against (default: the "
                          "embedded synthetic zebrafish data)")
     ap.add_argument("--preset", choices=sorted(PRESETS), default=None,
-                    help="quick: a few minutes; paper: population 60, 300 generations, "
-                         "27,000 steps")
+                    help="quick: a few minutes (kinematic: population 16, 12 generations, "
+                         "2,700 steps; physics: 12, 10, 1,350); paper (default): population "
+                         "60, 300 generations, 27,000 steps")
     ap.add_argument("--generations", type=int)
     ap.add_argument("--population", type=int)
     ap.add_argument("--steps", type=int, help="frames per evaluation (15 FPS)")
@@ -54,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
         except ImportError as e:
             print(f"error: --physics is not available: {e}", file=sys.stderr)
             return 2
-    sizes = dict(PRESETS[args.preset or "paper"])
+    sizes = preset(args.preset or "paper", args.physics)
     for k in sizes:
         if getattr(args, k) is not None:
             sizes[k] = getattr(args, k)

@@ -22,7 +22,10 @@ NORM = Normalisation(distance=1.414, wall=0.5, speed=0.43, angular_speed=21.0)
 def test_genome_round_trip(kind):
     spec = ControllerSpec(kind, N_IN)
     g = np.random.default_rng(0).normal(size=spec.n_params)
-    np.testing.assert_array_equal(spec.pack(spec.unpack(g)), g)
+    np.testing.assert_allclose(spec.pack(spec.unpack(g)), g, rtol=1e-12)
+    # the effective weights are the genome scaled by 1/sqrt(fan-in)
+    first = spec.layout()[0][0]
+    assert np.std(spec.unpack(g)[first]) == pytest.approx(N_IN ** -0.5, rel=0.1)
     with pytest.raises(ValueError):
         spec.unpack(g[:-1])
 
@@ -34,7 +37,7 @@ def test_mlp_matches_reference():
     x = rng.normal(0, 1, (7, N_IN))
     y = np.zeros((7, 2))
     r = np.zeros((7, spec.n_hidden), np.float32)
-    step_batch(spec.code, as_weights(genomes), N_IN, spec.n_hidden, x,
+    step_batch(spec.code, spec.weights(genomes), N_IN, spec.n_hidden, x,
                as_weights(spec.reservoir_t), spec.leak, r, y)
     for i in range(7):
         np.testing.assert_allclose(y[i], ref.mlp(spec.unpack(genomes[i]), x[i]), atol=2e-5)
@@ -51,7 +54,7 @@ def test_esn_matches_reference_over_time():
     y_ref = [np.zeros(2) for _ in range(5)]
     for _ in range(20):
         x = rng.normal(0, 1, (5, N_IN))
-        step_batch(spec.code, as_weights(genomes), N_IN, spec.n_hidden, x,
+        step_batch(spec.code, spec.weights(genomes), N_IN, spec.n_hidden, x,
                    as_weights(spec.reservoir_t), spec.leak, r, y)
         for i in range(5):
             r_ref[i], y_ref[i] = ref.esn(spec.unpack(genomes[i]), spec.reservoir, spec.leak,

@@ -119,3 +119,11 @@ def test_focal_scorer_equals_general_scorer():
     assert batch[0, -1] == pytest.approx(slow["S"], abs=1e-9)
     other = scorer.score(fast.robot_trajectory(trials[0].positions[:, 0]))
     assert batch[1, -1] == pytest.approx(other["S"], abs=1e-9)
+
+
+def test_a_robot_that_never_moves_scores_zero_on_angular_speed():
+    trials = [random_trial(SquareArena(), 300, seed=s) for s in range(2)]
+    fs = FocalScorer(Scorer(trials), trials[0], focal=0, exclude=0)
+    still = np.full((300, 2), 0.5)
+    row = fs.score(still)
+    assert row["A"] == 0.0 and row["S"] == 0.0 and row["D"] > 0

@@ -1,5 +1,10 @@
 """Controller architectures, genome <-> weights, and the self-describing file format.
 
+Genomes are scaled weights: each block is multiplied by ``1/sqrt(fan_in)`` (biases by 1)
+to give the network's weights, so a genome drawn from N(0, 1) is a well-conditioned
+network (tanh units neither saturated nor silent) and one optimiser step size suits
+every layer. ``unpack`` and saved files hold the effective weights.
+
 A saved controller is one ``.npz`` that numpy alone can read on a robot: named weight
 arrays (``W1``, ``b1``, ... in their natural, untransposed shapes), the ESN's fixed
 ``Wres``, the flat ``genome``, and ``meta`` — a JSON string with the architecture,
@@ -20,7 +25,7 @@ import numpy as np
 from ..atomic import _json_default, write_atomic
 from ..limits import MotionLimits
 from ..perception import Normalisation
-from .network import ESN, MLP, n_params
+from .network import ESN, MLP, as_weights, n_params
 
 KINDS = {"mlp": MLP, "esn": ESN}
 FORMAT = "lure-controller/1"
@@ -72,14 +77,28 @@ class ControllerSpec:
     def reservoir_t(self) -> np.ndarray:
         return np.ascontiguousarray(self.reservoir.T)
 
-    def layout(self) -> list[tuple[str, tuple[int, ...], bool]]:
-        """(name, natural shape, stored transposed) of each genome block, in order."""
+    def layout(self) -> list[tuple[str, tuple[int, ...], bool, float]]:
+        """(name, natural shape, stored transposed, genome scale) of each block, in order."""
         n, h = self.n_inputs, self.n_hidden
+        a, b, c = n ** -0.5, h ** -0.5, 2 ** -0.5
         if self.kind == "mlp":
-            return [("W1", (h, n), True), ("b1", (h,), False), ("W2", (2, h), False),
-                    ("b2", (2,), False)]
-        return [("Win", (h, n), True), ("Wfb", (h, 2), True), ("Wout", (2, h), False),
-                ("Woo", (2, 2), False), ("bout", (2,), False)]
+            return [("W1", (h, n), True, a), ("b1", (h,), False, 1.0),
+                    ("W2", (2, h), False, b), ("b2", (2,), False, 1.0)]
+        return [("Win", (h, n), True, a), ("Wfb", (h, 2), True, c), ("Wout", (2, h), False, b),
+                ("Woo", (2, 2), False, c), ("bout", (2,), False, 1.0)]
+
+    @cached_property
+    def scales(self) -> np.ndarray:
+        """Per-gene factor from genome to weight (n_params,)."""
+        return np.concatenate([np.full(int(np.prod(shape)), scale)
+                               for _, shape, _, scale in self.layout()])
+
+    def weights(self, genomes: np.ndarray) -> np.ndarray:
+        """The float32 weight vectors (P, n_params) the kernels compute with."""
+        genomes = np.atleast_2d(np.asarray(genomes, dtype=float))
+        if genomes.shape[1] != self.n_params:
+            raise ValueError(f"genomes must be (P, {self.n_params}), got {genomes.shape}")
+        return as_weights(genomes * self.scales)
 
     def unpack(self, genome: np.ndarray) -> dict[str, np.ndarray]:
         """Named weight arrays (natural shapes) of one genome."""
@@ -87,9 +106,9 @@ class ControllerSpec:
         if genome.shape != (self.n_params,):
             raise ValueError(f"genome has shape {genome.shape}, expected ({self.n_params},)")
         out, i = {}, 0
-        for name, shape, transposed in self.layout():
+        for name, shape, transposed, scale in self.layout():
             size = int(np.prod(shape))
-            block = genome[i:i + size]
+            block = genome[i:i + size] * scale
             out[name] = block.reshape(shape[::-1]).T.copy() if transposed else block.reshape(shape)
             i += size
         return out
@@ -97,11 +116,11 @@ class ControllerSpec:
     def pack(self, weights: dict[str, np.ndarray]) -> np.ndarray:
         """Inverse of ``unpack``."""
         parts = []
-        for name, shape, transposed in self.layout():
+        for name, shape, transposed, scale in self.layout():
             w = np.asarray(weights[name], dtype=float)
             if w.shape != shape:
                 raise ValueError(f"{name} has shape {w.shape}, expected {shape}")
-            parts.append((w.T if transposed else w).ravel())
+            parts.append((w.T if transposed else w).ravel() / scale)
         return np.concatenate(parts)
 
     def to_dict(self) -> dict[str, Any]:

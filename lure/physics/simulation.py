@@ -88,7 +88,7 @@ class PhysicsSimulation:
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
                 normalisation: Normalisation) -> np.ndarray:
         """Lure positions (P, T, 2) of each genome's robot in the scenario."""
-        genomes = as_weights(np.atleast_2d(genomes))
+        genomes = spec.weights(genomes)
         if spec.n_inputs != scenario.n_inputs:
             raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
                              f"{scenario.n_inputs}")

@@ -26,6 +26,7 @@ class Scenario:
     others_xy: np.ndarray  # (T, M, 2)
     others_heading: np.ndarray  # (T, M, 2) (cos, sin); NaN where unknown
     init: np.ndarray  # x, y, heading, v, w of the robot at frame 0
+    index: int | None = None  # the trial's index in its data set (left out of the reference)
 
     @property
     def n_frames(self) -> int:
@@ -36,8 +37,10 @@ class Scenario:
         return n_inputs(self.others_xy.shape[1])
 
 
-def make_scenario(trial: Trajectory, focal: int = 0, n_frames: int | None = None) -> Scenario:
-    """Prepare ``trial`` (first ``n_frames`` frames) for a robot replacing agent ``focal``."""
+def make_scenario(trial: Trajectory, focal: int = 0, n_frames: int | None = None,
+                  index: int | None = None) -> Scenario:
+    """Prepare ``trial`` (first ``n_frames`` frames) for a robot replacing agent ``focal``;
+    ``index`` is the trial's position in the reference data set, if it is in it."""
     trial.require_identities("replay")
     if trial.arena is None:
         raise ValueError(f"{trial.name}: replay needs an arena")
@@ -58,7 +61,7 @@ def make_scenario(trial: Trajectory, focal: int = 0, n_frames: int | None = None
                      min(float(np.nan_to_num(trial.speed[t0, focal])), MotionLimits().v_max),
                      0.0])
     return Scenario(trial, focal, np.ascontiguousarray(trial.positions[:, others]),
-                    heading_vectors(trial.heading[:, others]), init)
+                    heading_vectors(trial.heading[:, others]), init, index)
 
 
 def default_normalisation(trial: Trajectory, limits: MotionLimits) -> Normalisation:

@@ -82,9 +82,7 @@ class KinematicSimulation:
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
                 normalisation: Normalisation) -> np.ndarray:
-        genomes = as_weights(genomes)
-        if genomes.ndim != 2 or genomes.shape[1] != spec.n_params:
-            raise ValueError(f"genomes must be (P, {spec.n_params}), got {genomes.shape}")
+        genomes = spec.weights(genomes)
         if spec.n_inputs != scenario.n_inputs:
             raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
                              f"{scenario.n_inputs} ({scenario.others_xy.shape[1]} other agents)")
