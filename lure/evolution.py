@@ -31,7 +31,7 @@ from .score import Scorer
 from .sim.base import default_normalisation, make_scenario
 
 PRESETS: dict[str, dict[str, int]] = {
-    "quick": {"population": 16, "generations": 12, "steps": 2700},
+    "quick": {"population": 24, "generations": 30, "steps": 5400},
     "paper": {"population": 60, "generations": 300, "steps": 27000},
 }
 # physics costs ~16 MuJoCo steps per frame: its quick preset is smaller to stay at minutes
@@ -67,7 +67,7 @@ class RunConfig:
     trials: list[int] | None = None  # None: run k uses trial k (mod the number of trials)
     run: int = 0
     seed: int = 0
-    sigma0: float = 0.5
+    sigma0: float = 1.0  # genome space: weights are genes / sqrt(fan-in)
     focal: int = 0
     physics_options: dict[str, Any] = field(default_factory=dict)
 

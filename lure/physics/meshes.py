@@ -1,8 +1,10 @@
 """Fish-shaped meshes made with trimesh: the 7.5 cm lure and the replayed zebrafish.
 
 A streamlined body (an icosphere stretched along x and tapered towards the tail) and a
-forked caudal fin (the convex hull of a thin fan), pointing along +x, centred on the
-body's centre of mass, exported as binary STL for MuJoCo.
+forked caudal fin (the convex hull of a thin fan), pointing along +x, exported as binary
+STL for MuJoCo. The origin is the centroid of the fish's top-view silhouette (its
+projection on the xy plane, area-weighted), so the centroid of a blob an overhead camera
+sees is the body's position (``lure.track``).
 """
 
 from __future__ import annotations
@@ -33,8 +35,41 @@ def fish_mesh(length: float, width_ratio: float = 0.17, height_ratio: float = 0.
                         [x0 - 0.24 * length, -span / 2, -0.004 * length]])
     fin = trimesh.convex.convex_hull(fin_pts)
     mesh = trimesh.util.concatenate([body, fin])
-    mesh.apply_translation([0.11 * length, 0.0, 0.0])  # centre the whole fish on x = 0
+    cx, cy = silhouette_centroid(mesh)
+    mesh.apply_translation([-cx, -cy, 0.0])  # the top view's centroid on the origin
     return mesh
+
+
+def silhouette_centroid(mesh: trimesh.Trimesh, rows: int = 400, cols: int = 2000
+                        ) -> tuple[float, float]:
+    """Area-weighted centroid (x, y) of the mesh's projection on the xy plane.
+
+    The silhouette is the union of the projected triangles, rasterised by scanlines: each
+    triangle covers an x interval on each row, and a difference array marks the union.
+    """
+    tri = mesh.vertices[mesh.faces][:, :, :2]  # (F, 3, 2)
+    lo, hi = mesh.vertices[:, :2].min(axis=0), mesh.vertices[:, :2].max(axis=0)
+    hx, hy = (hi[0] - lo[0]) / cols, (hi[1] - lo[1]) / rows
+    ys = lo[1] + hy * (np.arange(rows) + 0.5)
+    a, b = tri, np.roll(tri, -1, axis=1)  # the three edges a -> b
+    ya, yb = a[:, :, 1, None], b[:, :, 1, None]  # (F, 3, 1)
+    crosses = (np.minimum(ya, yb) <= ys) & (ys < np.maximum(ya, yb))  # (F, 3, R)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (ys - ya) / (yb - ya)
+        x = a[:, :, 0, None] + s * (b[:, :, 0, None] - a[:, :, 0, None])
+    x = np.where(crosses, x, np.nan)
+    ok = crosses.sum(axis=1) >= 2  # (F, R)
+    f_idx, r_idx = np.nonzero(ok)
+    xl = np.nanmin(x[f_idx, :, r_idx], axis=1)
+    xr = np.nanmax(x[f_idx, :, r_idx], axis=1)
+    i0 = np.clip(np.ceil((xl - lo[0]) / hx - 0.5), 0, cols).astype(int)
+    i1 = np.clip(np.floor((xr - lo[0]) / hx - 0.5) + 1, 0, cols).astype(int)
+    diff = np.zeros((rows, cols + 1), np.int32)
+    np.add.at(diff, (r_idx, i0), 1)
+    np.add.at(diff, (r_idx, i1), -1)
+    cover = np.cumsum(diff[:, :cols], axis=1) > 0
+    r, c = np.nonzero(cover)
+    return float(lo[0] + hx * (c.mean() + 0.5)), float(ys[r].mean())
 
 
 @lru_cache(maxsize=8)

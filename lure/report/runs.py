@@ -148,9 +148,8 @@ def resimulate(run: Run, trials: Sequence[Trajectory]) -> tuple[list[Trajectory]
     if ctrl.spec != spec:
         warnings.warn(f"{run.path}: saved controller architecture {ctrl.spec} differs from "
                       f"the config's {spec}", stacklevel=2)
-    trajs = evaluation.trajectories(np.asarray(ctrl.genome, dtype=float))
-    s = float(np.mean([evaluation.scorer.score(t)["S"] for t in trajs]))
-    return trajs, s
+    genome = np.asarray(ctrl.genome, dtype=float)
+    return evaluation.trajectories(genome), float(evaluation(genome[None]).S[0])
 
 
 def attach_trajectories(runs: Iterable[Run], data: DataCache) -> None:
