@@ -14,7 +14,7 @@ from .controllers import ControllerSpec
 from .features import FEATURES
 from .focal import FocalScorer
 from .perception import Normalisation
-from .score import Scorer
+from .score import Scorer, similarity_batch
 from .sim.base import Scenario, Simulation
 from .trajectory import Trajectory
 
@@ -41,20 +41,43 @@ class Evaluation:
         self.focal = [FocalScorer(scorer, s.trial, s.focal, s.index) for s in scenarios]
         self.evaluations = 0
 
+    @property
+    def reactive(self) -> bool:
+        """Whether the other agents are simulated fish reacting to the robot."""
+        return hasattr(self.simulation, "rollout_group")
+
     def paths(self, genomes: np.ndarray, k: int = 0) -> np.ndarray:
         """Robot positions (P, T, 2) in scenario ``k``."""
         return self.simulation.rollout(self.spec, genomes, self.scenarios[k], self.normalisation)
 
+    def groups(self, genomes: np.ndarray, k: int = 0) -> list[Trajectory]:
+        """Scenario ``k``'s trial with each genome's robot in it (and, with reactive fish,
+        the fish as they reacted to that robot)."""
+        fs, sc = self.focal[k], self.scenarios[k]
+        if not self.reactive:
+            return [fs.robot_trajectory(p) for p in self.paths(genomes, k)]
+        robot, fish = self.simulation.rollout_group(self.spec, genomes, sc, self.normalisation)
+        return [fs.robot_trajectory(r, f) for r, f in zip(robot, fish, strict=True)]
+
+    def _scores(self, genomes: np.ndarray, k: int) -> np.ndarray:
+        """(P, 6): I_D..I_W and S of each genome in scenario ``k``."""
+        fs = self.focal[k]
+        if not self.reactive:
+            return fs.score_batch(self.paths(genomes, k))
+        # the fish differ per individual: score each group with the general scorer
+        counts = np.stack([[self.scorer.counts(g, strict=False)[f] for f in FEATURES]
+                           for g in self.groups(genomes, k)])
+        return similarity_batch(counts, fs.reference)
+
     def __call__(self, genomes: np.ndarray) -> Scores:
         genomes = np.atleast_2d(genomes)
         total = np.zeros((len(genomes), len(FEATURES) + 1))
-        for k, fs in enumerate(self.focal):
-            total += fs.score_batch(self.paths(genomes, k))
+        for k in range(len(self.scenarios)):
+            total += self._scores(genomes, k)
         self.evaluations += len(genomes) * len(self.scenarios)
         mean = total / len(self.scenarios)
         return Scores(S=mean[:, -1], features=mean[:, :-1])
 
     def trajectories(self, genome: np.ndarray) -> list[Trajectory]:
         """The scenarios' trials with the robot driven by ``genome``."""
-        return [fs.robot_trajectory(self.paths(genome[None], k)[0])
-                for k, fs in enumerate(self.focal)]
+        return [self.groups(genome[None], k)[0] for k in range(len(self.scenarios))]

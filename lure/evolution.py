@@ -69,13 +69,15 @@ class RunConfig:
     seed: int = 0
     sigma0: float = 1.0  # genome space: weights are genes / sqrt(fan-in)
     focal: int = 0
+    fish: str = "replay"  # or "model": the other agents react to the robot (closed loop)
     physics_options: dict[str, Any] = field(default_factory=dict)
 
     @property
     def case(self) -> str:
         sim = "Phys" if self.physics else "Sim"
-        return CASES.get((self.algo, self.controller), f"{self.algo}-{self.controller}") \
+        name = CASES.get((self.algo, self.controller), f"{self.algo}-{self.controller}") \
             .replace("Sim-", f"{sim}-")
+        return name + ("-Reactive" if self.fish == "model" else "")
 
     @property
     def run_seed(self) -> int:
@@ -91,12 +93,20 @@ class RunConfig:
 
 
 def make_simulation(config: RunConfig, limits: MotionLimits):
-    """The simulation backend: kinematic, or MuJoCo physics with ``physics=True``."""
+    """The simulation backend: kinematic, or MuJoCo physics with ``physics=True``; with
+    ``fish="model"`` the other agents are live model fish reacting to the robot."""
+    if config.fish not in ("replay", "model"):
+        raise ValueError(f"unknown fish mode {config.fish!r}; expected 'replay' or 'model'")
     if config.physics:
         from .physics import PhysicsSimulation  # noqa: PLC0415 (mujoco only when asked)
-        return PhysicsSimulation(limits=limits, **config.physics_options)
-    from .sim import KinematicSimulation
-    return KinematicSimulation(limits)
+        sim = PhysicsSimulation(limits=limits, **config.physics_options)
+    else:
+        from .sim import KinematicSimulation
+        sim = KinematicSimulation(limits)
+    if config.fish == "model":
+        from .sim.reactive import ReactiveFish
+        sim = ReactiveFish(sim, seed=config.run_seed)
+    return sim
 
 
 def build_evaluation(config: RunConfig, trials: list | None = None

@@ -104,10 +104,14 @@ class FocalScorer:
         self.hi = np.array([bins.ranges[k][1] for k in FEATURES], dtype=float)
         self.arena = arena_code(trial.arena)
 
-    def robot_trajectory(self, robot_xy: np.ndarray) -> Trajectory:
-        """The trial with the focal fish replaced by the robot path (T, 2)."""
+    def robot_trajectory(self, robot_xy: np.ndarray, others_xy: np.ndarray | None = None
+                         ) -> Trajectory:
+        """The trial with the focal fish replaced by the robot path (T, 2) (and the other
+        agents by ``others_xy`` (T, M, 2) when they were simulated)."""
         pos = self.trial.positions.copy()
         pos[:, self.focal] = robot_xy
+        if others_xy is not None:
+            pos[:, [i for i in range(self.trial.n_agents) if i != self.focal]] = others_xy
         roles = [FISH] * self.trial.n_agents
         roles[self.focal] = ROBOT
         return replace(self.trial, positions=pos, roles=tuple(roles), quality=None,

@@ -142,9 +142,13 @@ class Scorer:
         self.reference = {k: np.sum([c[k] for c in self.trial_counts], axis=0) for k in FEATURES}
         self.names = [t.name for t in reference]
 
-    def counts(self, traj: Trajectory, focal: int | str | None = "auto") -> dict[str, np.ndarray]:
+    def counts(self, traj: Trajectory, focal: int | str | None = "auto", strict: bool = True
+               ) -> dict[str, np.ndarray]:
+        """Histogram counts; ``strict`` raises when a feature has no sample (bad data),
+        otherwise its histogram is empty (a candidate robot that never moved)."""
         samples = feature_samples(traj, focal)
-        _check_samples(traj, samples)
+        if strict:
+            _check_samples(traj, samples)
         return self.bins.counts(samples)
 
     def score(self, traj: Trajectory, focal: int | str | None = "auto") -> dict[str, float]:

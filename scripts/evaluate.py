@@ -31,6 +31,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, help="frames per trial (default: whole trials)")
     ap.add_argument("--focal", type=int, default=0)
     ap.add_argument("--physics", action="store_true")
+    ap.add_argument("--fish", choices=["replay", "model"], default="replay",
+                    help="replay the recorded fish (the paper) or run the calibrated fish model "
+                         "live, reacting to the robot (closed loop)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
@@ -47,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
               f"({(ctrl.spec.n_inputs - 7) // 5} other agents); {args.data} trials give "
               f"{scenarios[0].n_inputs}", file=sys.stderr)
         return 2
-    sim = make_simulation(RunConfig(physics=args.physics), ctrl.limits)
+    sim = make_simulation(RunConfig(physics=args.physics, fish=args.fish), ctrl.limits)
     per_trial = []
     for k, sc in zip(chosen, scenarios, strict=True):
         ev = Evaluation(sim, ctrl.spec, [sc], scorer, ctrl.normalisation)

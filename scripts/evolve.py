@@ -39,6 +39,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--steps", type=int, help="frames per evaluation (15 FPS)")
     ap.add_argument("--trials", type=int, nargs="+", help="0-based trial indices; S is averaged")
     ap.add_argument("--focal", type=int, default=0, help="the fish the robot replaces")
+    ap.add_argument("--fish", choices=["replay", "model"], default="replay",
+                    help="replay the recorded fish (the paper) or run the calibrated fish model "
+                         "live, reacting to the robot (closed loop)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--runs", type=int, default=1, help="independent runs (paper: 10)")
     ap.add_argument("--out", type=Path, help="run directory (default runs/<case>/seed<seed>)")
@@ -67,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     for run in range(args.runs):
         cfg = RunConfig(algo=args.algo, controller=args.controller, data=str(args.data),
                         physics=args.physics, trials=args.trials, run=run, seed=args.seed,
-                        focal=args.focal, **sizes)
+                        focal=args.focal, fish=args.fish, **sizes)
         out = args.out or Path("runs") / cfg.case / f"seed{args.seed}"
         if args.runs > 1:
             out = out / f"run_{run:02d}"

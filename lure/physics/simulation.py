@@ -22,12 +22,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
 
-from ..controllers import ControllerSpec, step_batch
-from ..controllers.network import as_weights
-from ..geometry import arena_code
+from ..controllers import ControllerSpec
 from ..limits import MotionLimits
-from ..perception import Normalisation, perceive_batch
+from ..perception import Normalisation
 from ..sim.base import Scenario
+from ..sim.stepper import Stepper
 from ..trajectory import wrap_angle
 from .model import compile_model
 from .params import PhysicsParams
@@ -85,74 +84,27 @@ class PhysicsSimulation:
             lat.append(latency)
         return models, np.array(lat)
 
+    def stepper(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
+                normalisation: Normalisation) -> PhysicsStepper:
+        """The population's robots in MuJoCo, one camera frame at a time."""
+        return PhysicsStepper(self, spec, genomes, scenario, normalisation)
+
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
                 normalisation: Normalisation) -> np.ndarray:
-        """Lure positions (P, T, 2) of each genome's robot in the scenario."""
-        genomes = spec.weights(genomes)
-        if spec.n_inputs != scenario.n_inputs:
-            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
-                             f"{scenario.n_inputs}")
-        p_count, n_frames = genomes.shape[0], scenario.n_frames
-        models, latency = self._models(scenario, p_count)
-        phys = LurePhysics(models[0])
-        sub = self.params.substeps
-        dt = scenario.trial.dt
-        if not math.isclose(sub * models[0].opt.timestep, dt, rel_tol=1e-9):
-            raise ValueError(f"{scenario.trial.name}: {scenario.trial.fps} FPS does not match "
-                             f"the physics frame of {sub} x {models[0].opt.timestep} s")
-        datas = self._datas(models[0])
-        state = self._initial_state(models, scenario.init[:3])
-        akind, ap = arena_code(scenario.trial.arena)
-        noise = self.randomisation.tracking_noise
-        rng = np.random.default_rng([self.seed, 1, n_frames])
-        lim = self.limits
+        """Lure positions (P, T, 2) of each genome's robot among the replayed fish."""
+        st = self.stepper(spec, genomes, scenario, normalisation)
+        p_count, n_frames = st.state.shape[0], scenario.n_frames
         paths = np.empty((p_count, n_frames, 2))
         heading = np.empty((p_count, n_frames))
-        pose = phys.lure_pose(state)
-        paths[:, 0], heading[:, 0] = pose[:, :2], pose[:, 2]
-        # perception state: x, y, heading, v, v_prev, w, w_prev
-        percept = np.zeros((p_count, 7))
-        percept[:, 3] = percept[:, 4] = scenario.init[3]
-        r = np.zeros((p_count, spec.n_hidden), np.float32)
-        y = np.zeros((p_count, 2))
-        inputs = np.empty((p_count, spec.n_inputs))
-        wres = as_weights(spec.reservoir_t)
-        depth = int(latency.max()) + 1
-        queue = np.zeros((depth, p_count, 2))  # commanded (v, w) of the last frames
-        queue[:, :, 0] = scenario.init[3]
-        out = np.empty((p_count, sub, phys.state_size))
-        control = np.empty((p_count, sub, phys.control_size))
+        paths[:, 0], heading[:, 0] = st.xy, st.heading_unwrapped
+        others = scenario.others_xy
         for t in range(n_frames - 1):
-            percept[:, 0:2] = paths[:, t]
-            percept[:, 2] = wrap_angle(heading[:, t])
-            oxy = np.broadcast_to(scenario.others_xy[t], (p_count, *scenario.others_xy.shape[1:]))
-            if noise > 0:
-                percept[:, 0:2] += rng.normal(0, noise, (p_count, 2))
-                oxy = oxy + rng.normal(0, noise, oxy.shape)
+            oxy = np.broadcast_to(others[t], (p_count, *others.shape[1:]))
             ocs = np.broadcast_to(scenario.others_heading[t], oxy.shape)
-            perceive_batch(percept, np.ascontiguousarray(oxy), np.ascontiguousarray(ocs), akind,
-                           ap, normalisation.array(), inputs)
-            step_batch(spec.code, genomes, spec.n_inputs, spec.n_hidden, inputs, wres, spec.leak,
-                       r, y)
-            queue = np.roll(queue, 1, axis=0)
-            queue[0, :, 0] = np.clip(percept[:, 3] + lim.dv_max * y[:, 0], 0.0, lim.v_max)
-            queue[0, :, 1] = np.clip(percept[:, 5] + lim.dw_max * y[:, 1], -lim.w_max, lim.w_max)
-            wheels = self.wheel_speeds(queue[latency, np.arange(p_count)])
-            fish_t = min(t + 1, n_frames - 1)
-            fish_h = np.arctan2(scenario.others_heading[fish_t, :, 1],
-                                scenario.others_heading[fish_t, :, 0])
-            control[:] = phys.control(wheels, scenario.others_xy[fish_t], fish_h)[:, None, :]
-            self._pool.rollout(models, datas, state, control, control_spec=CONTROL_SPEC,
-                               skip_checks=True, nstep=sub, state=out)
-            state = out[:, -1]
-            self._check(datas, state, t, phys, sub)
-            pose = phys.lure_pose(state)
-            paths[:, t + 1], heading[:, t + 1] = pose[:, :2], pose[:, 2]
-            moved = paths[:, t + 1] - paths[:, t]
-            percept[:, 4], percept[:, 6] = percept[:, 3], percept[:, 5]
-            percept[:, 3] = np.hypot(moved[:, 0], moved[:, 1]) / dt
-            percept[:, 5] = wrap_angle(heading[:, t + 1] - heading[:, t]) / dt
-        self.last = {"heading": heading, "latency": latency}
+            nxt = min(t + 1, n_frames - 1)
+            st.step(oxy, ocs, others[nxt], scenario.others_heading[nxt])
+            paths[:, t + 1], heading[:, t + 1] = st.xy, st.heading_unwrapped
+        self.last = {"heading": heading, "latency": st.latency}
         return paths
 
     def wheel_speeds(self, command: np.ndarray) -> np.ndarray:
@@ -214,3 +166,68 @@ class PhysicsSimulation:
             raise PhysicsError(f"physics failed at frame {frame} (t = {expected:.3f} s): "
                                f"{', '.join(sorted(set(problems))) or 'non-finite state'}; "
                                f"individual(s) {who or 'unknown'}")
+
+
+class PhysicsStepper(Stepper):
+    """Robots in MuJoCo: ``state`` holds each lure's measured pose and speeds (x, y,
+    heading, v, v_prev, w, w_prev); the controller perceives it with tracking noise."""
+
+    def __init__(self, sim: PhysicsSimulation, spec: ControllerSpec, genomes: np.ndarray,
+                 scenario: Scenario, normalisation: Normalisation):
+        super().__init__(spec, genomes, scenario, normalisation)
+        p_count = self.state.shape[0]
+        self.sim = sim
+        self.models, self.latency = sim._models(scenario, p_count)
+        self.phys = LurePhysics(self.models[0])
+        self.substeps = sim.params.substeps
+        if not math.isclose(self.substeps * self.models[0].opt.timestep, self.dt, rel_tol=1e-9):
+            raise ValueError(f"{scenario.trial.name}: {scenario.trial.fps} FPS does not match "
+                             f"the physics frame of {self.substeps} x "
+                             f"{self.models[0].opt.timestep} s")
+        self.datas = sim._datas(self.models[0])
+        self.mj_state = sim._initial_state(self.models, scenario.init[:3])
+        self.heading_unwrapped = self.phys.lure_pose(self.mj_state)[:, 2].copy()
+        self.state[:, 3:] = 0.0  # the lure starts at rest
+        self.rng = np.random.default_rng([sim.seed, 1, scenario.n_frames])
+        depth = int(self.latency.max()) + 1
+        self.queue = np.zeros((depth, p_count, 2))  # commanded (v, w) of the last frames
+        self.out = np.empty((p_count, self.substeps, self.phys.state_size))
+        self.control = np.empty((p_count, self.substeps, self.phys.control_size))
+        self.frame = 0
+
+    def step(self, others_xy: np.ndarray, others_cs: np.ndarray,
+             fish_xy: np.ndarray | None = None, fish_cs: np.ndarray | None = None) -> None:
+        """One camera frame; ``fish_*`` (M, 2) pose the mocap fish (default: the first
+        robot's view of the others)."""
+        noise = self.sim.randomisation.tracking_noise
+        perceived = self.state.copy()
+        if noise > 0:
+            perceived[:, :2] += self.rng.normal(0, noise, perceived[:, :2].shape)
+            others_xy = others_xy + self.rng.normal(0, noise, others_xy.shape)
+        y = self.outputs(perceived, others_xy, others_cs)
+        self._fish = (others_xy[0] if fish_xy is None else fish_xy,
+                      others_cs[0] if fish_cs is None else fish_cs)
+        self.advance(y)
+
+    def advance(self, outputs: np.ndarray) -> None:
+        lim, st, p_count = self.sim.limits, self.state, self.state.shape[0]
+        self.queue = np.roll(self.queue, 1, axis=0)
+        self.queue[0, :, 0] = np.clip(st[:, 3] + lim.dv_max * outputs[:, 0], 0.0, lim.v_max)
+        self.queue[0, :, 1] = np.clip(st[:, 5] + lim.dw_max * outputs[:, 1], -lim.w_max, lim.w_max)
+        wheels = self.sim.wheel_speeds(self.queue[self.latency, np.arange(p_count)])
+        fish_xy, fish_cs = self._fish
+        self.control[:] = self.phys.control(wheels, fish_xy,
+                                            np.arctan2(fish_cs[:, 1], fish_cs[:, 0]))[:, None]
+        self.sim._pool.rollout(self.models, self.datas, self.mj_state, self.control,
+                               control_spec=CONTROL_SPEC, skip_checks=True, nstep=self.substeps,
+                               state=self.out)
+        self.mj_state = self.out[:, -1]
+        self.sim._check(self.datas, self.mj_state, self.frame, self.phys, self.substeps)
+        self.frame += 1
+        pose = self.phys.lure_pose(self.mj_state)
+        moved = pose[:, :2] - st[:, :2]
+        st[:, 4], st[:, 6] = st[:, 3], st[:, 5]
+        st[:, 3] = np.hypot(moved[:, 0], moved[:, 1]) / self.dt
+        st[:, 5] = wrap_angle(pose[:, 2] - self.heading_unwrapped) / self.dt
+        st[:, 0:2], st[:, 2] = pose[:, :2], wrap_angle(pose[:, 2])
+        self.heading_unwrapped = pose[:, 2].copy()

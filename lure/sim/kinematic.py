@@ -22,6 +22,32 @@ from ..jit import kernel
 from ..limits import MotionLimits
 from ..perception import Normalisation, perceive
 from .base import Scenario
+from .stepper import Stepper
+
+
+@kernel(inline=True)
+def _advance(x: float, y: float, th: float, v: float, w: float, o0: float, o1: float,
+             lim: np.ndarray, dt: float, akind: int, ap: np.ndarray, margin: float
+             ) -> tuple[float, float, float, float, float]:
+    """One frame of the unicycle from controller outputs (o0, o1): new x, y, th, v, w."""
+    vn = min(max(v + lim[1] * o0, 0.0), lim[0])
+    wn = min(max(w + lim[3] * o1, -lim[2]), lim[2])
+    th = th + wn * dt
+    if th > math.pi:
+        th -= 2.0 * math.pi
+    elif th <= -math.pi:
+        th += 2.0 * math.pi
+    nx = x + vn * dt * math.cos(th)
+    ny = y + vn * dt * math.sin(th)
+    cx, cy = clamp_inside(nx, ny, akind, ap, margin)
+    if cx != nx or cy != ny:
+        moved = math.sqrt((cx - x) ** 2 + (cy - y) ** 2)
+        if moved > vn * dt:  # a radial projection in the ring can jump: shorten
+            f = vn * dt / moved
+            cx, cy = clamp_inside(x + (cx - x) * f, y + (cy - y) * f, akind, ap, margin)
+            moved = math.sqrt((cx - x) ** 2 + (cy - y) ** 2)
+        vn = moved / dt
+    return cx, cy, th, vn, wn
 
 
 @kernel(parallel=True)
@@ -39,36 +65,38 @@ def _rollout(kind: int, genomes: np.ndarray, n_in: int, hdim: int, wres_t: np.nd
         buf = np.empty(hdim, dtype=np.float32)
         y = np.zeros(2)
         x, yy, th, v, w = init[0], init[1], init[2], init[3], init[4]
-        c, s = math.cos(th), math.sin(th)
         vp, wp = v, w
         out[i, 0, 0] = x
         out[i, 0, 1] = yy
         for t in range(n_frames - 1):
-            perceive(x, yy, c, s, v, vp, w, wp, oxy[t], ocs[t], akind, ap, norm, inp, dist,
-                     order)
+            perceive(x, yy, math.cos(th), math.sin(th), v, vp, w, wp, oxy[t], ocs[t], akind,
+                     ap, norm, inp, dist, order)
             step(kind, g, n_in, hdim, inp, wres_t, leak, r, buf, y)
-            vn = min(max(v + lim[1] * y[0], 0.0), lim[0])
-            wn = min(max(w + lim[3] * y[1], -lim[2]), lim[2])
-            th = th + wn * dt
-            if th > math.pi:
-                th -= 2.0 * math.pi
-            elif th <= -math.pi:
-                th += 2.0 * math.pi
-            c, s = math.cos(th), math.sin(th)
-            nx = x + vn * dt * c
-            ny = yy + vn * dt * s
-            cx, cy = clamp_inside(nx, ny, akind, ap, margin)
-            if cx != nx or cy != ny:
-                moved = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2)
-                if moved > vn * dt:  # a radial projection in the ring can jump: shorten
-                    f = vn * dt / moved
-                    cx, cy = clamp_inside(x + (cx - x) * f, yy + (cy - yy) * f, akind, ap,
-                                          margin)
-                    moved = math.sqrt((cx - x) ** 2 + (cy - yy) ** 2)
-                vn = moved / dt
-            vp, wp, v, w, x, yy = v, w, vn, wn, cx, cy
+            vp, wp = v, w
+            x, yy, th, v, w = _advance(x, yy, th, v, w, y[0], y[1], lim, dt, akind, ap, margin)
             out[i, t + 1, 0] = x
             out[i, t + 1, 1] = yy
+
+
+@kernel()
+def _advance_batch(state: np.ndarray, y: np.ndarray, lim: np.ndarray, dt: float, akind: int,
+                   ap: np.ndarray, margin: float) -> None:
+    """``_advance`` for a population; ``state`` (P, 7) as in ``perceive_batch``."""
+    for i in range(state.shape[0]):
+        st = state[i]
+        st[4], st[6] = st[3], st[5]
+        st[0], st[1], st[2], st[3], st[5] = _advance(st[0], st[1], st[2], st[3], st[5], y[i, 0],
+                                                     y[i, 1], lim, dt, akind, ap, margin)
+
+
+class KinematicStepper(Stepper):
+    def __init__(self, sim: KinematicSimulation, *args) -> None:
+        super().__init__(*args)
+        self.lim, self.margin = sim.limits.array(), sim.margin
+
+    def advance(self, outputs: np.ndarray) -> None:
+        _advance_batch(self.state, outputs, self.lim, self.dt, self.arena[0], self.arena[1],
+                       self.margin)
 
 
 class KinematicSimulation:
@@ -79,6 +107,11 @@ class KinematicSimulation:
     def __init__(self, limits: MotionLimits | None = None, margin: float = 0.01):
         self.limits = limits or MotionLimits()
         self.margin = margin
+
+    def stepper(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
+                normalisation: Normalisation) -> KinematicStepper:
+        """The same robots, one frame at a time (for fish that react to them)."""
+        return KinematicStepper(self, spec, genomes, scenario, normalisation)
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
                 normalisation: Normalisation) -> np.ndarray:
