@@ -46,34 +46,37 @@ class Evaluation:
         """Whether the other agents are simulated fish reacting to the robot."""
         return hasattr(self.simulation, "rollout_group")
 
-    def paths(self, genomes: np.ndarray, k: int = 0) -> np.ndarray:
+    def paths(self, genomes: np.ndarray, k: int = 0, first: int = 0) -> np.ndarray:
         """Robot positions (P, T, 2) in scenario ``k``."""
-        return self.simulation.rollout(self.spec, genomes, self.scenarios[k], self.normalisation)
+        return self.simulation.rollout(self.spec, genomes, self.scenarios[k], self.normalisation,
+                                       first)
 
-    def groups(self, genomes: np.ndarray, k: int = 0) -> list[Trajectory]:
+    def groups(self, genomes: np.ndarray, k: int = 0, first: int = 0) -> list[Trajectory]:
         """Scenario ``k``'s trial with each genome's robot in it (and, with reactive fish,
         the fish as they reacted to that robot)."""
         fs, sc = self.focal[k], self.scenarios[k]
         if not self.reactive:
-            return [fs.robot_trajectory(p) for p in self.paths(genomes, k)]
-        robot, fish = self.simulation.rollout_group(self.spec, genomes, sc, self.normalisation)
+            return [fs.robot_trajectory(p) for p in self.paths(genomes, k, first)]
+        robot, fish = self.simulation.rollout_group(self.spec, genomes, sc, self.normalisation,
+                                                    first)
         return [fs.robot_trajectory(r, f) for r, f in zip(robot, fish, strict=True)]
 
-    def _scores(self, genomes: np.ndarray, k: int) -> np.ndarray:
+    def _scores(self, genomes: np.ndarray, k: int, first: int) -> np.ndarray:
         """(P, 6): I_D..I_W and S of each genome in scenario ``k``."""
         fs = self.focal[k]
         if not self.reactive:
-            return fs.score_batch(self.paths(genomes, k))
+            return fs.score_batch(self.paths(genomes, k, first))
         # the fish differ per individual: score each group with the general scorer
         counts = np.stack([[self.scorer.counts(g, strict=False)[f] for f in FEATURES]
-                           for g in self.groups(genomes, k)])
+                           for g in self.groups(genomes, k, first)])
         return similarity_batch(counts, fs.reference)
 
-    def __call__(self, genomes: np.ndarray) -> Scores:
+    def __call__(self, genomes: np.ndarray, first: int = 0) -> Scores:
+        """Scores of ``genomes``, individuals ``first ..`` of the population."""
         genomes = np.atleast_2d(genomes)
         total = np.zeros((len(genomes), len(FEATURES) + 1))
         for k in range(len(self.scenarios)):
-            total += self._scores(genomes, k)
+            total += self._scores(genomes, k, first)
         self.evaluations += len(genomes) * len(self.scenarios)
         mean = total / len(self.scenarios)
         return Scores(S=mean[:, -1], features=mean[:, :-1])

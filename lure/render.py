@@ -43,7 +43,7 @@ from tqdm.auto import tqdm
 from .arena import Arena
 from .physics import PhysicsParams, compile_model
 from .physics.physics import LurePhysics, fish_mocap
-from .track import FISH_HEIGHT, Camera
+from .track import FISH_HEIGHT, STAMP_BOX, Camera
 from .trajectory import Trajectory
 
 # backend -> (library, ctypes name, Debian package)
@@ -242,9 +242,11 @@ class OverheadRenderer:
         mujoco.mj_kinematics(self.model, d)
         r = self.renderer
         r.update_scene(d, self.camera, self.option)
-        context = getattr(r, "_mjr_context", None)
-        if context is None:  # another mujoco version: the public, flipping path
-            return r.render(out=out)[::-1]
+        context, gl = getattr(r, "_mjr_context", None), getattr(r, "_gl_context", None)
+        if context is None or gl is None:  # another mujoco version: the public path
+            out[:] = r.render(out=out)[::-1].copy()
+            return out
+        gl.make_current()
         mujoco.mjr_render(r._rect, r.scene, context)
         mujoco.mjr_readPixels(out, None, r._rect, context)
         return out
@@ -296,8 +298,10 @@ class Overlay:
             cv2.polylines(c, segs, False, colour, 1, cv2.LINE_AA, shift=4)
         if self.stamp:
             s = t / self.fps
-            text = f"{int(s // 3600):02d}:{int(s // 60) % 60:02d}:{s % 60:05.2f}  #{t:05d}"
-            cv2.putText(c, text, (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.45, STAMP, 1, cv2.LINE_AA)
+            text = f"{int(s // 3600):02d}:{int(s // 60) % 60:02d}:{s % 60:05.2f}"
+            x0, y0, _, y1 = STAMP_BOX  # the tracker leaves this box out
+            cv2.putText(c, text, (x0 + 4, y1 - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.4, STAMP, 1,
+                        cv2.LINE_AA)
         cv2.min(bgr, c, dst=bgr)
 
 

@@ -33,6 +33,9 @@ LURE_HEIGHT = 0.012  # m, PhysicsParams.lure_height
 DARK = 40  # grey levels below the background that make a pixel foreground
 NEUTRAL = 40  # max - min of the channels below which a pixel is grey (a fish), not an overlay
 ORANGE = 90  # red - blue above which a pixel belongs to the lure
+STAMP_BOX = (0, 0, 74, 18)  # x0, y0, x1, y1 (px): where lure.render draws the time stamp
+_KERNEL3, _KERNEL5 = np.ones((3, 3), np.uint8), np.ones((5, 5), np.uint8)
+Box = tuple[int, int, int, int]
 
 
 @dataclass(frozen=True)
@@ -94,32 +97,51 @@ def median_background(path_or_frames: str | Path | np.ndarray, samples: int = 50
     return np.median(np.array(grey), axis=0).astype(np.float32)
 
 
-def detect(frame: np.ndarray, background: np.ndarray | float = 255.0, min_area: float = 4.0
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Blobs of an RGB frame: fish (K, 3) and lures (L, 3) as pixel u, v and area (px)."""
-    rgb = frame.astype(np.int16)
-    r, b = rgb[..., 0], rgb[..., 2]
-    grey = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY).astype(np.float32)
-    dark = np.clip(np.asarray(background, np.float32) - grey, 0, 255)
-    chroma = rgb.max(axis=-1) - rgb.min(axis=-1)
-    orange = (r - b) > ORANGE
-    fish = (dark > DARK) & (chroma < NEUTRAL) & ~orange
-    near = cv2.dilate(orange.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
-    lure = orange | (fish & near)  # the lure's dark eye belongs to the lure
-    fish &= ~near
+def _blobs(mask: np.ndarray, weight: np.ndarray, min_area: float, ignore: Sequence[Box]
+           ) -> np.ndarray:
+    """Weighted centroids (u, v) and weighted areas (px) of ``mask``'s components, but
+    those touching a box of ``ignore``."""
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     out = []
-    for mask, weight in ((fish, dark), (lure, np.maximum(dark, (r - b).astype(np.float32)))):
-        n, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
-        w = np.where(mask, weight, 0.0).ravel()
-        lab = labels.ravel()
-        total = np.bincount(lab, w, n)[1:]
-        rows, cols = np.indices(mask.shape)
-        u = np.bincount(lab, w * cols.ravel(), n)[1:]
-        v = np.bincount(lab, w * rows.ravel(), n)[1:]
-        area = total / 255.0
-        ok = area >= min_area
-        out.append(np.column_stack([u[ok] / total[ok], v[ok] / total[ok], area[ok]]))
-    return out[0], out[1]
+    for k in range(1, n):
+        x, y, w, h, _ = stats[k]
+        if any(x <= x1 and x + w >= x0 and y <= y1 and y + h >= y0 for x0, y0, x1, y1 in ignore):
+            continue
+        sub = weight[y:y + h, x:x + w] * (labels[y:y + h, x:x + w] == k)
+        m = cv2.moments(sub)
+        area = m["m00"] / 255.0
+        if area >= min_area:
+            out.append((x + m["m10"] / m["m00"], y + m["m01"] / m["m00"], area))
+    return np.array(out, float).reshape(-1, 3)
+
+
+def detect(frame: np.ndarray, background: np.ndarray | float = 255.0, min_area: float = 4.0,
+           ignore: Sequence[Box] = (STAMP_BOX,)) -> tuple[np.ndarray, np.ndarray]:
+    """Blobs of an RGB frame: fish (K, 3) and lures (L, 3) as pixel u, v and area (px).
+
+    Fish pixels are grey and darker than the background by more than DARK; lure pixels
+    orange, plus the dark pixels next to them (the eye). Fish blobs are the components of
+    the fish pixels dilated by one pixel (a thin tail joins its body); centroids are
+    weighted by darkness (anti-aliased edges count in part). Blobs touching a box of
+    ``ignore`` (the time stamp) are left out: they may be cut.
+    """
+    r, g, b = cv2.split(frame)
+    grey = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
+    if np.isscalar(background):
+        dark = cv2.subtract(np.full_like(grey, int(background)), grey)
+    else:
+        dark = cv2.subtract(np.asarray(background, np.uint8), grey)
+    chroma = cv2.subtract(cv2.max(cv2.max(r, g), b), cv2.min(cv2.min(r, g), b))
+    redness = cv2.subtract(r, b)
+    orange = (redness > ORANGE).view(np.uint8)
+    fish = ((dark > DARK) & (chroma < NEUTRAL)).view(np.uint8) & ~orange & 1
+    near = cv2.dilate(orange, _KERNEL5)
+    lure = orange | (fish & near)  # the lure's dark eye belongs to the lure
+    fish &= 1 - near
+    fish_w = cv2.multiply(dark, fish, dtype=cv2.CV_32F)
+    lure_w = cv2.multiply(cv2.max(dark, redness), lure, dtype=cv2.CV_32F)
+    return (_blobs(cv2.dilate(fish, _KERNEL3), fish_w, min_area, ignore),
+            _blobs(lure, lure_w, min_area, ignore))
 
 
 class _Identities:
@@ -166,7 +188,7 @@ def track(source: str | Path | np.ndarray, roles: Sequence[str], *, fps: float |
           heights: Sequence[float] | None = None, background: str | np.ndarray = "white",
           camera: Camera | None = None, initial: np.ndarray | None = None,
           arena: Arena | None = None, max_jump: float = 0.05, merge_ratio: float = 1.5,
-          min_area: float = 4.0) -> Trajectory:
+          min_area: float = 4.0, ignore: Sequence[Box] = (STAMP_BOX,)) -> Trajectory:
     """Track the agents of a video (a file, or RGB frames (T, H, W, 3)) into a Trajectory.
 
     ``roles`` names each agent ('fish' or 'robot', the orange lure). ``heights`` (m) are
@@ -175,6 +197,8 @@ def track(source: str | Path | np.ndarray, roles: Sequence[str], *, fps: float |
     grey image. ``initial`` (N, 2) world positions fix the identities at the first frame;
     without it agents take the first blobs seen. ``max_jump`` (m per frame) gates the
     assignment; a blob above ``merge_ratio`` times the usual fish area counts as merged.
+    Blobs touching a box of ``ignore`` (pixels x0, y0, x1, y1; the time stamp) are not used.
+    Videos with trails drawn are not meant for tracking.
     """
     roles = tuple(roles)
     camera = camera or Camera()
@@ -205,7 +229,7 @@ def track(source: str | Path | np.ndarray, roles: Sequence[str], *, fps: float |
                                 else np.inf, init)
     out = []
     for t, frame in enumerate(frames):
-        blobs = dict(zip((FISH, ROBOT), detect(frame, bg, min_area), strict=True))
+        blobs = dict(zip((FISH, ROBOT), detect(frame, bg, min_area, ignore), strict=True))
         uv = np.full((len(roles), 2), np.nan)
         for role, idx in groups.items():
             if idx:

@@ -153,3 +153,16 @@ def test_no_drag_on_the_carrier():
     mujoco.mj_forward(m, d)
     assert abs(d.qfrc_fluid[phys.dof["carrier_x"]]) < 1e-12
     assert d.qfrc_fluid[phys.dof["lure_x"]] < -1e-5  # water resists the lure
+
+
+def test_randomised_draws_do_not_depend_on_the_batch():
+    trial = still_trial(SquareArena(), 30)
+    sc = make_scenario(trial, 0, index=3)
+    spec = ControllerSpec("mlp", sc.n_inputs)
+    genomes = np.random.default_rng(2).normal(0, 1.0, (4, spec.n_params))
+    sim = PhysicsSimulation(randomisation=Randomisation(), seed=11, threads=1)
+    norm = default_normalisation(trial, sim.limits)
+    whole = sim.rollout(spec, genomes, sc, norm)
+    part = sim.rollout(spec, genomes[2:], sc, norm, first=2)
+    np.testing.assert_array_equal(whole[2:], part)
+    sim.close()

@@ -70,29 +70,32 @@ class PhysicsSimulation:
     def __del__(self) -> None:
         self.close()
 
-    def _models(self, scenario: Scenario, p_count: int
+    def _models(self, scenario: Scenario, p_count: int, first: int = 0
                 ) -> tuple[list[mujoco.MjModel], np.ndarray]:
-        """One model per individual (randomised draws) and each one's latency."""
+        """One model per individual (randomised draws) and each one's latency; the draw of
+        individual ``first + i`` depends only on (seed, scenario, first + i)."""
         arena, n_fish = scenario.trial.arena, scenario.others_xy.shape[1]
         if self.randomisation == NOMINAL:
             return [compile_model(arena, n_fish, self.params)] * p_count, np.zeros(p_count, int)
-        rng = np.random.default_rng([self.seed, scenario.n_frames, scenario.focal])
         models, lat = [], []
-        for _ in range(p_count):
+        for i in range(p_count):
+            rng = np.random.default_rng([self.seed, scenario.n_frames, scenario.focal,
+                                         scenario.index or 0, first + i])
             params, latency = self.randomisation.draw(self.params, rng)
             models.append(compile_model(arena, n_fish, params))
             lat.append(latency)
         return models, np.array(lat)
 
     def stepper(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> PhysicsStepper:
+                normalisation: Normalisation, first: int = 0) -> PhysicsStepper:
         """The population's robots in MuJoCo, one camera frame at a time."""
-        return PhysicsStepper(self, spec, genomes, scenario, normalisation)
+        return PhysicsStepper(self, spec, genomes, scenario, normalisation, first)
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> np.ndarray:
-        """Lure positions (P, T, 2) of each genome's robot among the replayed fish."""
-        st = self.stepper(spec, genomes, scenario, normalisation)
+                normalisation: Normalisation, first: int = 0) -> np.ndarray:
+        """Lure positions (P, T, 2) of each genome's robot among the replayed fish;
+        genome i is individual ``first + i`` of the population (its random draws)."""
+        st = self.stepper(spec, genomes, scenario, normalisation, first)
         p_count, n_frames = st.state.shape[0], scenario.n_frames
         paths = np.empty((p_count, n_frames, 2))
         heading = np.empty((p_count, n_frames))
@@ -127,12 +130,13 @@ class PhysicsSimulation:
             mujoco.mj_getState(m, d, state[i], FULL)
         return state
 
-    def drive(self, scenario: Scenario, commands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def drive(self, scenario: Scenario, commands: np.ndarray, first: int = 0
+              ) -> tuple[np.ndarray, np.ndarray]:
         """Open loop: commanded (v, w) per frame (P, T-1, 2) -> lure and carrier (x, y, yaw)
         per frame (P, T, 3) each, in one ``rollout`` call (the raw engine throughput)."""
         commands = np.asarray(commands, dtype=float)
         p_count, n = commands.shape[0], commands.shape[1]
-        models, _ = self._models(scenario, p_count)
+        models, _ = self._models(scenario, p_count, first)
         phys = LurePhysics(models[0])
         datas = self._datas(models[0])
         state0 = self._initial_state(models, scenario.init[:3])
@@ -173,11 +177,11 @@ class PhysicsStepper(Stepper):
     heading, v, v_prev, w, w_prev); the controller perceives it with tracking noise."""
 
     def __init__(self, sim: PhysicsSimulation, spec: ControllerSpec, genomes: np.ndarray,
-                 scenario: Scenario, normalisation: Normalisation):
+                 scenario: Scenario, normalisation: Normalisation, first: int = 0):
         super().__init__(spec, genomes, scenario, normalisation)
         p_count = self.state.shape[0]
         self.sim = sim
-        self.models, self.latency = sim._models(scenario, p_count)
+        self.models, self.latency = sim._models(scenario, p_count, first)
         self.phys = LurePhysics(self.models[0])
         self.substeps = sim.params.substeps
         if not math.isclose(self.substeps * self.models[0].opt.timestep, self.dt, rel_tol=1e-9):
@@ -188,7 +192,10 @@ class PhysicsStepper(Stepper):
         self.mj_state = sim._initial_state(self.models, scenario.init[:3])
         self.heading_unwrapped = self.phys.lure_pose(self.mj_state)[:, 2].copy()
         self.state[:, 3:] = 0.0  # the lure starts at rest
-        self.rng = np.random.default_rng([sim.seed, 1, scenario.n_frames])
+        # tracking noise: one generator per individual, so a result never depends on
+        # which other individuals were evaluated in the same batch
+        self.rngs = [np.random.default_rng([sim.seed, 1, scenario.n_frames, scenario.index or 0,
+                                            first + i]) for i in range(p_count)]
         depth = int(self.latency.max()) + 1
         self.queue = np.zeros((depth, p_count, 2))  # commanded (v, w) of the last frames
         self.out = np.empty((p_count, self.substeps, self.phys.state_size))
@@ -202,8 +209,10 @@ class PhysicsStepper(Stepper):
         noise = self.sim.randomisation.tracking_noise
         perceived = self.state.copy()
         if noise > 0:
-            perceived[:, :2] += self.rng.normal(0, noise, perceived[:, :2].shape)
-            others_xy = others_xy + self.rng.normal(0, noise, others_xy.shape)
+            m = others_xy.shape[1]
+            draws = np.stack([g.normal(0, noise, (m + 1, 2)) for g in self.rngs])
+            perceived[:, :2] += draws[:, 0]
+            others_xy = others_xy + draws[:, 1:]
         y = self.outputs(perceived, others_xy, others_cs)
         self._fish = (others_xy[0] if fish_xy is None else fish_xy,
                       others_cs[0] if fish_cs is None else fish_cs)

@@ -76,4 +76,7 @@ class Simulation(Protocol):
     limits: MotionLimits
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> np.ndarray: ...
+                normalisation: Normalisation, first: int = 0) -> np.ndarray:
+        """Robot positions (P, T, 2). Genome i is individual ``first + i`` of the
+        population: any random draw depends on that index, never on the batch."""
+        ...

@@ -109,12 +109,14 @@ class KinematicSimulation:
         self.margin = margin
 
     def stepper(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> KinematicStepper:
+                normalisation: Normalisation, first: int = 0) -> KinematicStepper:
         """The same robots, one frame at a time (for fish that react to them)."""
         return KinematicStepper(self, spec, genomes, scenario, normalisation)
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> np.ndarray:
+                normalisation: Normalisation, first: int = 0) -> np.ndarray:
+        """Robot positions (P, T, 2); deterministic, so ``first`` (the batch's offset in
+        the population) changes nothing."""
         genomes = spec.weights(genomes)
         if spec.n_inputs != scenario.n_inputs:
             raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "

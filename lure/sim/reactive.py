@@ -41,7 +41,7 @@ class ReactiveFish:
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Robot (P, T, 2) and fish (P, T, M, 2) positions; individual i of this batch is
         individual ``first + i`` of the population (its fish replica's seed)."""
-        st = self.backend.stepper(spec, genomes, scenario, normalisation)
+        st = self.backend.stepper(spec, genomes, scenario, normalisation, first)
         p_count, n_frames = st.state.shape[0], scenario.n_frames
         arena, m = scenario.trial.arena, scenario.others_xy.shape[1]
         start = arena.clamp(np.nan_to_num(scenario.others_xy[0], nan=0.5), 0.01)
@@ -67,5 +67,5 @@ class ReactiveFish:
         return robot, fish
 
     def rollout(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
-                normalisation: Normalisation) -> np.ndarray:
-        return self.rollout_group(spec, genomes, scenario, normalisation)[0]
+                normalisation: Normalisation, first: int = 0) -> np.ndarray:
+        return self.rollout_group(spec, genomes, scenario, normalisation, first)[0]
