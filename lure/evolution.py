@@ -149,12 +149,42 @@ def _write_log(path: Path, rows: list[dict[str, Any]]) -> None:
         w.writerows(rows)
 
 
+def parallel_evaluation(evaluation: Evaluation, config: RunConfig, trials: list,
+                        workers: int = 0, scheduler: str | None = None):
+    """``evaluation`` itself, or spread over a process pool (``workers``) or Dask
+    (``scheduler``: an address, or ``"local"``)."""
+    if not workers and not scheduler:
+        return evaluation
+    from .distributed import ExecutorEvaluation, Recipe, start_dask
+    recipe = Recipe(config.to_dict(), list(trials))
+    if scheduler:
+        client = start_dask(scheduler, workers or 2)
+        n = len(client.scheduler_info()["workers"]) or 1
+        return ExecutorEvaluation(evaluation, recipe, client=client, workers=n, owns_client=True)
+    return ExecutorEvaluation(evaluation, recipe, workers=workers)
+
+
 def evolve(config: RunConfig, out: str | Path, resume: bool = False, progress: bool = True,
-           trials: list | None = None) -> dict[str, Any]:
-    """Run (or resume) one evolution into ``out``; returns the result dictionary."""
-    out = Path(out)
-    ckpt_path, log_path = out / "checkpoint.pkl", out / "log.csv"
+           trials: list | None = None, workers: int = 0, scheduler: str | None = None
+           ) -> dict[str, Any]:
+    """Run (or resume) one evolution into ``out``; returns the result dictionary.
+
+    ``workers``/``scheduler`` spread each generation over a process pool or a Dask
+    cluster; the result is the same as in-process.
+    """
+    trials = trials if trials is not None else load_trials(config.data)
     evaluation, spec = build_evaluation(config, trials)
+    evaluation = parallel_evaluation(evaluation, config, trials, workers, scheduler)
+    try:
+        return _evolve(config, Path(out), evaluation, spec, resume, progress)
+    finally:
+        if hasattr(evaluation, "close"):
+            evaluation.close()
+
+
+def _evolve(config: RunConfig, out: Path, evaluation: Evaluation, spec: ControllerSpec,
+            resume: bool, progress: bool) -> dict[str, Any]:
+    ckpt_path, log_path = out / "checkpoint.pkl", out / "log.csv"
     start, elapsed, state = 0, 0.0, None
     if resume and ckpt_path.exists():
         with ckpt_path.open("rb") as f:

@@ -1,19 +1,18 @@
 """Headless overhead videos of the tank, like the rig's camera, with MuJoCo's renderer.
 
-A ``Clip`` holds what a video shows per frame: the fish's poses (mocap bodies) and the
-lure's (and carrier's) x, y, yaw. ``OverheadRenderer`` poses the MuJoCo scene (qpos of
-the lure and carrier joints, fish mocap, ``mj_kinematics``) and renders it from the
-"overhead" camera with geom groups 2 and 3 hidden (water, table, fence, carrier,
-collision geoms): the white tank, dark fish, the orange lure. ``render_video`` runs a
-two-stage pipeline: the main thread renders into a ring of preallocated frames, a
-writer thread draws the overlays (trails, time stamp) and encodes with OpenCV (mp4v);
-the file is written atomically.
+A ``Clip`` holds per frame the fish's poses (mocap) and the lure's (and carrier's) x, y,
+yaw. ``OverheadRenderer`` poses the scene (lure and carrier joints' qpos, fish mocap,
+``mj_kinematics``) and renders the "overhead" camera with geom groups 2 and 3 hidden
+(water, table, fence, carrier, collision geoms): white tank, dark fish, orange lure.
+``render_video`` is a two-stage pipeline: the main thread renders into a ring of
+preallocated frames, a writer thread draws trails and time stamp and encodes (OpenCV,
+mp4v); the file is written atomically.
 
-Rendering is headless: ``MUJOCO_GL=egl`` unless set, ``osmesa`` as the fallback. MuJoCo
-binds its GL backend at import, so a process cannot switch; ``open_renderer`` probes the
-other backends in subprocesses when the current one fails and raises ``GLBackendError``
-telling which works (``.fallback``; scripts/render.py re-executes itself with it) or,
-when none does, which library is missing and the Debian package that provides it.
+``MUJOCO_GL=egl`` unless set, ``osmesa`` as the fallback. MuJoCo binds its GL backend at
+import, so a process cannot switch: when the current one fails, ``open_renderer`` probes
+the others in subprocesses and raises ``GLBackendError`` naming one that works
+(``.fallback``; scripts/render.py re-runs itself with it) or, when none does, the
+missing libraries and their Debian packages.
 """
 
 from __future__ import annotations
@@ -92,23 +91,19 @@ def backend_error(tried: dict[str, str | None]) -> GLBackendError:
         return GLBackendError(f"offscreen rendering failed with MUJOCO_GL={current_backend()} "
                               f"but works with MUJOCO_GL={works[0]}; run with it:\n{report}",
                               fallback=works[0])
-    hints = []
-    for lib, cname, package in BACKENDS.values():
-        found = ctypes.util.find_library(cname)
-        state = f"found ({found})" if found else "not found"
-        hints.append(f"  {lib}: {state}; on Debian/Ubuntu: apt-get install {package}")
+    hints = [f"  {lib}: {'found' if ctypes.util.find_library(c) else 'not found'}; "
+             f"on Debian/Ubuntu: apt-get install {pkg}" for lib, c, pkg in BACKENDS.values()]
     return GLBackendError("no OpenGL backend for headless rendering works (tried EGL and "
                           f"OSMesa):\n{report}\nInstall one of:\n" + "\n".join(hints))
 
 
 def check_backends() -> str:
     """The first backend that works (probed in subprocesses); GLBackendError if none."""
-    tried: dict[str, str | None] = {}
-    for name in BACKENDS:
-        tried[name] = probe_backend(name)
-        if tried[name] is None:
-            return name
-    raise backend_error(tried)
+    tried = {name: probe_backend(name) for name in BACKENDS}
+    works = [name for name, e in tried.items() if e is None]
+    if not works:
+        raise backend_error(tried)
+    return works[0]
 
 
 def open_renderer(model: mujoco.MjModel, width: int = SIZE, height: int = SIZE
@@ -129,10 +124,9 @@ def open_renderer(model: mujoco.MjModel, width: int = SIZE, height: int = SIZE
 def forward_fill(x: np.ndarray, first: float = 0.0) -> np.ndarray:
     """NaN replaced by the last finite value along axis 0 (``first`` before any)."""
     ok = np.isfinite(x)
-    idx = np.where(ok, np.arange(len(x)).reshape(-1, *[1] * (x.ndim - 1)), 0)
-    np.maximum.accumulate(idx, axis=0, out=idx)
-    out = np.take_along_axis(x, idx, axis=0)
-    return np.where(np.take_along_axis(ok, idx, axis=0), out, first)
+    idx = np.maximum.accumulate(np.where(ok, np.arange(len(x)).reshape(-1, *[1] * (x.ndim - 1)),
+                                         0), axis=0)
+    return np.where(np.take_along_axis(ok, idx, 0), np.take_along_axis(x, idx, 0), first)
 
 
 def poses(xy: np.ndarray, fps: float) -> np.ndarray:
@@ -179,21 +173,29 @@ def clip_from_trajectory(traj: Trajectory, params: PhysicsParams | None = None) 
 def controller_clip(controller, trial: Trajectory, focal: int = 0, n_frames: int | None = None,
                     simulation=None) -> Clip:
     """Re-simulate a ``Controller`` replacing fish ``focal`` of ``trial`` (kinematic unless
-    a ``simulation`` is given); the lure's yaw is the physical one in physics."""
+    a ``simulation`` is given; with ReactiveFish the model fish's own paths). The lure's
+    yaw is the physical one in physics, else from its path."""
     from .sim import KinematicSimulation, make_scenario
     sc = make_scenario(trial, focal, n_frames)
     if controller.spec.n_inputs != sc.n_inputs:
         raise ValueError(f"the controller expects {controller.spec.n_inputs} inputs; "
                          f"{trial.name} gives {sc.n_inputs}")
     sim = simulation or KinematicSimulation(controller.limits)
-    xy = sim.rollout(controller.spec, controller.genome[None], sc, controller.normalisation)[0]
+    args = (controller.spec, controller.genome[None], sc, controller.normalisation)
+    if hasattr(sim, "rollout_group"):  # reactive model fish
+        xy, fish_xy = (a[0] for a in sim.rollout_group(*args))
+        fish = poses(fish_xy, trial.fps)
+    else:
+        xy = sim.rollout(*args)[0]
+        fh = np.arctan2(sc.others_heading[..., 1], sc.others_heading[..., 0])
+        fish = np.concatenate([sc.others_xy, forward_fill(fh)[..., None]], axis=-1)
     if sim.name == "physics":
         lure = np.column_stack([xy, sim.last["heading"][0]])
     else:
         lure = poses(xy[:, None], trial.fps)[:, 0]
-    fh = np.arctan2(sc.others_heading[..., 1], sc.others_heading[..., 0])
-    fish = np.concatenate([sc.others_xy, forward_fill(fh)[..., None]], axis=-1)
-    params = getattr(sim, "params", None) or PhysicsParams()
+    params = getattr(sim, "params", None) or getattr(getattr(sim, "backend", None), "params",
+                                                      None)
+    params = params if isinstance(params, PhysicsParams) else PhysicsParams()
     return Clip(fish, lure, trial.fps, trial.arena, f"{trial.name}-robot", params)
 
 
@@ -211,8 +213,7 @@ class OverheadRenderer:
             self.renderer.scene.flags[getattr(mujoco.mjtRndFlag, f"mjRND_{flag}")] = 0
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
-        self.camera.fixedcamid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA,
-                                                   "overhead")
+        self.camera.fixedcamid = self.model.camera("overhead").id
         mujoco.mj_forward(self.model, self.data)  # cameras and lights, once
         n = clip.n_frames
         lure = clip.lure if clip.lure is not None else np.full((n, 3), np.nan)
@@ -229,8 +230,7 @@ class OverheadRenderer:
 
     def render(self, t: int, out: np.ndarray) -> np.ndarray:
         """Frame ``t`` as RGB into ``out`` (H, W, 3) uint8."""
-        self.render_raw(t, out)
-        out[:] = out[::-1].copy()
+        out[:] = self.render_raw(t, out)[::-1].copy()
         return out
 
     def render_raw(self, t: int, out: np.ndarray) -> np.ndarray:
@@ -245,20 +245,17 @@ class OverheadRenderer:
         context, gl = getattr(r, "_mjr_context", None), getattr(r, "_gl_context", None)
         if context is None or gl is None:  # another mujoco version: the public path
             out[:] = r.render(out=out)[::-1].copy()
-            return out
-        gl.make_current()
-        mujoco.mjr_render(r._rect, r.scene, context)
-        mujoco.mjr_readPixels(out, None, r._rect, context)
+        else:  # skip render()'s flip and flag copies: the writer thread flips
+            gl.make_current()
+            mujoco.mjr_render(r._rect, r.scene, context)
+            mujoco.mjr_readPixels(out, None, r._rect, context)
         return out
-
-    def close(self) -> None:
-        self.renderer.close()
 
     def __enter__(self) -> OverheadRenderer:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self.close()
+        self.renderer.close()
 
 
 def render_frames(clip: Clip, start: int = 0, stop: int | None = None) -> np.ndarray:
@@ -278,8 +275,10 @@ class Overlay:
     def __init__(self, clip: Clip, trails: float = 0.0, stamp: bool = True):
         xy, z = clip.agents_xyz()
         uv = Camera(clip.params.tank_size).to_pixels(xy, z)
-        self.px = np.round(np.nan_to_num(uv) * 16).astype(np.int32)  # shift=4: 1/16 px
-        self.ok = np.isfinite(uv).all(axis=-1)
+        # (N, T, 2) so that each agent's recent path is one contiguous slice; shift=4: 1/16 px
+        self.px = np.ascontiguousarray(np.round(np.nan_to_num(uv) * 16).astype(np.int32)
+                                       .transpose(1, 0, 2))
+        self.ok = np.isfinite(uv).all(axis=-1).T
         self.colours = [FISH_TRAIL] * clip.fish.shape[1] + [LURE_TRAIL] * (clip.lure is not None)
         self.length, self.stamp, self.fps = int(round(trails * clip.fps)), stamp, clip.fps
         self.canvas = np.empty((SIZE, SIZE, 3), np.uint8)
@@ -291,11 +290,12 @@ class Overlay:
         c.fill(255)
         t0 = max(0, t - self.length)
         for k, colour in enumerate(self.colours if self.length else []):
-            ok = self.ok[t0:t + 1, k]
-            runs = np.split(self.px[t0:t + 1, k], np.flatnonzero(np.diff(ok)) + 1)
-            okr = np.split(ok, np.flatnonzero(np.diff(ok)) + 1)
-            segs = [r for r, o in zip(runs, okr, strict=True) if o[0] and len(r) > 1]
-            cv2.polylines(c, segs, False, colour, 1, cv2.LINE_AA, shift=4)
+            ok = self.ok[k, t0:t + 1]
+            cuts = np.flatnonzero(np.diff(ok)) + 1
+            segs = [r for r, o in zip(np.split(self.px[k, t0:t + 1], cuts), np.split(ok, cuts),
+                                      strict=True) if o[0] and len(r) > 1]
+            if segs:
+                cv2.polylines(c, segs, False, colour, 1, cv2.LINE_AA, shift=4)
         if self.stamp:
             s = t / self.fps
             text = f"{int(s // 3600):02d}:{int(s // 60) % 60:02d}:{s % 60:05.2f}"
@@ -309,10 +309,7 @@ class Rendered(NamedTuple):
     path: Path
     frames: int
     seconds: float  # wall time of rendering + encoding
-
-    @property
-    def fps(self) -> float:
-        return self.frames / self.seconds
+    fps: float  # frames / seconds
 
 
 def _pipeline(renderer: OverheadRenderer, n: int, write: Callable[[np.ndarray, int], None],
@@ -321,9 +318,9 @@ def _pipeline(renderer: OverheadRenderer, n: int, write: Callable[[np.ndarray, i
     ring = np.empty((slots, SIZE, SIZE, 3), np.uint8)
     free: queue.Queue[int] = queue.Queue()
     ready: queue.Queue[tuple[int, int] | None] = queue.Queue()
+    errors: list[BaseException] = []
     for i in range(slots):
         free.put(i)
-    errors: list[BaseException] = []
 
     def writer() -> None:
         bgr, upright = np.empty((2, SIZE, SIZE, 3), np.uint8)
@@ -385,7 +382,7 @@ def render_video(clip: Clip, path: str | Path, trails: float = 0.0, stamp: bool 
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return Rendered(path, clip.n_frames, seconds)
+    return Rendered(path, clip.n_frames, seconds, clip.n_frames / seconds)
 
 
 def render_benchmark(seconds: float = 20.0, trails: float = 2.0) -> float:

@@ -46,6 +46,11 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--runs", type=int, default=1, help="independent runs (paper: 10)")
     ap.add_argument("--out", type=Path, help="run directory (default runs/<case>/seed<seed>)")
     ap.add_argument("--resume", action="store_true", help="continue a killed run in --out")
+    ap.add_argument("--workers", type=int, default=0,
+                    help="evaluate each generation on N local worker processes")
+    ap.add_argument("--scheduler", help="evaluate on a Dask cluster: a scheduler address "
+                    "(tcp://host:8786) or 'local' to start a LocalCluster of --workers workers "
+                    "(needs the dask extra)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     return ap.parse_args(argv)
 
@@ -74,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
         out = args.out or Path("runs") / cfg.case / f"seed{args.seed}"
         if args.runs > 1:
             out = out / f"run_{run:02d}"
-        result = evolve(cfg, out, resume=args.resume, progress=not args.quiet, trials=trials)
+        result = evolve(cfg, out, resume=args.resume, progress=not args.quiet, trials=trials,
+                        workers=args.workers, scheduler=args.scheduler)
         results.append(result)
         print(f"{cfg.case} run {run}: best S = {result['best_S']:.4f}  "
               + "  ".join(f"{k}={result[k]:.3f}" for k in "DLAPW") + f"  -> {out}")

@@ -105,7 +105,7 @@ def _robot(p: PhysicsParams) -> mjcf.RootElement:
         fromto=[-half, 0, 0, half, 0, 0], size=[p.lure_radius], mass=p.lure_mass, fluidcoef=coef)
     robot.find("geom", "lure_skin").mass = 0
     robot.find("geom", "lure_eye").set_attributes(
-        pos=[0.36 * p.lure_length, 0.004, 0.004], size=[0.0025], mass=0)
+        pos=[0.32 * p.lure_length, 0.004, 0.004], size=[0.0025], mass=0)
     robot.find("actuator", "magnet_pull").set_attributes(
         kp=p.coupling_stiffness, kv=p.coupling_damping,
         forcerange=[-p.coupling_force, p.coupling_force])
