@@ -34,8 +34,12 @@ def _bin(out: np.ndarray, f: int, x: float, lo: np.ndarray, hi: np.ndarray, nb: 
 
 @kernel(inline=True)
 def _wrap(a: float) -> float:
-    w = (a + math.pi) % (2.0 * math.pi) - math.pi
-    return math.pi if w == -math.pi else w
+    """``lure.trajectory.wrap_angle`` for a difference of two angles in (-pi, pi]."""
+    if a > math.pi:
+        return a - 2.0 * math.pi
+    if a <= -math.pi:
+        return a + 2.0 * math.pi
+    return a
 
 
 @kernel(inline=True)
@@ -45,7 +49,7 @@ def _heading(p: np.ndarray, t: int, inv: float) -> tuple[float, float]:
     a, b = max(t - 1, 0), min(t + 1, n - 1)
     f = inv / (b - a)
     vx, vy = (p[b, 0] - p[a, 0]) * f, (p[b, 1] - p[a, 1]) * f
-    s = math.hypot(vx, vy)
+    s = math.sqrt(vx * vx + vy * vy)
     h = math.atan2(vy, vx) if s >= MIN_HEADING_SPEED else np.nan
     return s, h
 
@@ -70,12 +74,13 @@ def robot_counts(paths: np.ndarray, fish: np.ndarray, csum: np.ndarray, ssum: np
             if x == x and y == y:
                 _bin(o, W, nearest_wall(x, y, akind, ap)[0], lo, hi, nb)
                 for j in range(m):
-                    _bin(o, D, math.hypot(x - fish[t, j, 0], y - fish[t, j, 1]), lo, hi, nb)
+                    dx, dy = x - fish[t, j, 0], y - fish[t, j, 1]
+                    _bin(o, D, math.sqrt(dx * dx + dy * dy), lo, hi, nb)
             c, sn, k = csum[t], ssum[t], nh[t]
             if h == h:
                 c, sn, k = c + math.cos(h), sn + math.sin(h), k + 1
             if k >= 2:
-                _bin(o, P, math.hypot(c, sn) / k, lo, hi, nb)
+                _bin(o, P, math.sqrt(c * c + sn * sn) / k, lo, hi, nb)
         if n_frames >= 2:
             for t in range(n_frames):
                 a, b = max(t - 1, 0), min(t + 1, n_frames - 1)

@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", action="store_true", help="print one flat JSON object")
     ap.add_argument("--only", nargs="+", choices=sorted(BENCHES), help="run only these")
-    ap.add_argument("--repeat", type=int, default=3, help="timed repetitions (best is kept)")
+    ap.add_argument("--repeat", type=int, default=5, help="timed repetitions (best is kept)")
     args = ap.parse_args(argv)
     results: dict[str, float] = {}
     for name in args.only or list(BENCHES):

@@ -11,6 +11,7 @@ in parallel (numba ``prange``); a robot-step is one individual advanced one fram
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 from numba import prange
@@ -28,8 +29,9 @@ from .stepper import Stepper
 @kernel(inline=True)
 def _advance(x: float, y: float, th: float, v: float, w: float, o0: float, o1: float,
              lim: np.ndarray, dt: float, akind: int, ap: np.ndarray, margin: float
-             ) -> tuple[float, float, float, float, float]:
-    """One frame of the unicycle from controller outputs (o0, o1): new x, y, th, v, w."""
+             ) -> tuple[float, float, float, float, float, float, float]:
+    """One frame of the unicycle from controller outputs (o0, o1): new x, y, th, v, w
+    and cos th, sin th."""
     vn = min(max(v + lim[1] * o0, 0.0), lim[0])
     wn = min(max(w + lim[3] * o1, -lim[2]), lim[2])
     th = th + wn * dt
@@ -37,8 +39,9 @@ def _advance(x: float, y: float, th: float, v: float, w: float, o0: float, o1: f
         th -= 2.0 * math.pi
     elif th <= -math.pi:
         th += 2.0 * math.pi
-    nx = x + vn * dt * math.cos(th)
-    ny = y + vn * dt * math.sin(th)
+    c, s = math.cos(th), math.sin(th)
+    nx = x + vn * dt * c
+    ny = y + vn * dt * s
     cx, cy = clamp_inside(nx, ny, akind, ap, margin)
     if cx != nx or cy != ny:
         moved = math.sqrt((cx - x) ** 2 + (cy - y) ** 2)
@@ -47,35 +50,43 @@ def _advance(x: float, y: float, th: float, v: float, w: float, o0: float, o1: f
             cx, cy = clamp_inside(x + (cx - x) * f, y + (cy - y) * f, akind, ap, margin)
             moved = math.sqrt((cx - x) ** 2 + (cy - y) ** 2)
         vn = moved / dt
-    return cx, cy, th, vn, wn
+    return cx, cy, th, vn, wn, c, s
 
 
-@kernel(parallel=True)
-def _rollout(kind: int, genomes: np.ndarray, n_in: int, hdim: int, wres_t: np.ndarray,
-             leak: float, oxy: np.ndarray, ocs: np.ndarray, init: np.ndarray, akind: int,
-             ap: np.ndarray, norm: np.ndarray, lim: np.ndarray, dt: float, margin: float,
-             out: np.ndarray) -> None:
-    n_frames, m = oxy.shape[0], oxy.shape[1]
-    for i in prange(genomes.shape[0]):
-        g = genomes[i]
-        inp = np.empty(n_in)
-        dist = np.empty(m)
-        order = np.empty(m, dtype=np.int64)
-        r = np.zeros(hdim, dtype=np.float32)
-        buf = np.empty(hdim, dtype=np.float32)
-        y = np.zeros(2)
-        x, yy, th, v, w = init[0], init[1], init[2], init[3], init[4]
-        vp, wp = v, w
-        out[i, 0, 0] = x
-        out[i, 0, 1] = yy
-        for t in range(n_frames - 1):
-            perceive(x, yy, math.cos(th), math.sin(th), v, vp, w, wp, oxy[t], ocs[t], akind,
-                     ap, norm, inp, dist, order)
-            step(kind, g, n_in, hdim, inp, wres_t, leak, r, buf, y)
+@cache
+def rollout_kernel(kind: int, n_in: int, hdim: int):
+    """The fused rollout, compiled for one architecture: with ``n_in`` and ``hdim`` as
+    constants LLVM unrolls and vectorises the matrix-vector loops about twice as well."""
+
+    @kernel(parallel=True)
+    def rollout(genomes: np.ndarray, wres_t: np.ndarray, leak: float, oxy: np.ndarray,
+                ocs: np.ndarray, init: np.ndarray, akind: int, ap: np.ndarray, norm: np.ndarray,
+                lim: np.ndarray, dt: float, margin: float, out: np.ndarray) -> None:
+        n_frames, m = oxy.shape[0], oxy.shape[1]
+        for i in prange(genomes.shape[0]):
+            g = genomes[i]
+            inp = np.empty(n_in)
+            dist = np.empty(m)
+            order = np.empty(m, dtype=np.int64)
+            r = np.zeros(hdim, dtype=np.float32)
+            buf = np.empty(hdim, dtype=np.float32)
+            y = np.zeros(2)
+            x, yy, th, v, w = init[0], init[1], init[2], init[3], init[4]
+            c, s = math.cos(th), math.sin(th)
             vp, wp = v, w
-            x, yy, th, v, w = _advance(x, yy, th, v, w, y[0], y[1], lim, dt, akind, ap, margin)
-            out[i, t + 1, 0] = x
-            out[i, t + 1, 1] = yy
+            out[i, 0, 0] = x
+            out[i, 0, 1] = yy
+            for t in range(n_frames - 1):
+                perceive(x, yy, c, s, v, vp, w, wp, oxy[t], ocs[t], akind, ap, norm, inp, dist,
+                         order)
+                step(kind, g, n_in, hdim, inp, wres_t, leak, r, buf, y)
+                vp, wp = v, w
+                x, yy, th, v, w, c, s = _advance(x, yy, th, v, w, y[0], y[1], lim, dt, akind,
+                                                 ap, margin)
+                out[i, t + 1, 0] = x
+                out[i, t + 1, 1] = yy
+
+    return rollout
 
 
 @kernel()
@@ -85,8 +96,9 @@ def _advance_batch(state: np.ndarray, y: np.ndarray, lim: np.ndarray, dt: float,
     for i in range(state.shape[0]):
         st = state[i]
         st[4], st[6] = st[3], st[5]
-        st[0], st[1], st[2], st[3], st[5] = _advance(st[0], st[1], st[2], st[3], st[5], y[i, 0],
-                                                     y[i, 1], lim, dt, akind, ap, margin)
+        st[0], st[1], st[2], st[3], st[5], _, _ = _advance(st[0], st[1], st[2], st[3], st[5],
+                                                           y[i, 0], y[i, 1], lim, dt, akind,
+                                                           ap, margin)
 
 
 class KinematicStepper(Stepper):
@@ -123,8 +135,8 @@ class KinematicSimulation:
                              f"{scenario.n_inputs} ({scenario.others_xy.shape[1]} other agents)")
         akind, ap = arena_code(scenario.trial.arena)
         out = np.empty((genomes.shape[0], scenario.n_frames, 2))
-        _rollout(spec.code, genomes, spec.n_inputs, spec.n_hidden, as_weights(spec.reservoir_t),
-                 spec.leak,
-                 scenario.others_xy, scenario.others_heading, scenario.init, akind, ap,
-                 normalisation.array(), self.limits.array(), scenario.trial.dt, self.margin, out)
+        rollout_kernel(spec.code, spec.n_inputs, spec.n_hidden)(
+            genomes, as_weights(spec.reservoir_t), spec.leak, scenario.others_xy,
+            scenario.others_heading, scenario.init, akind, ap, normalisation.array(),
+            self.limits.array(), scenario.trial.dt, self.margin, out)
         return out
