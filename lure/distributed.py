@@ -92,7 +92,7 @@ class ExecutorEvaluation:
         self.spec, self.scenarios = local.spec, local.scenarios
         self.simulation, self.normalisation = local.simulation, local.normalisation
         self.client, self.workers, self.owns_client = client, workers, owns_client
-        self.chunks = chunks or 2 * workers
+        self.chunks = chunks or workers  # one chunk per worker: per-chunk set-up is not free
         self._local_cluster = getattr(client, "_lure_local_cluster", False)
         if client is not None:
             client.register_plugin(dask_plugin(self.key, recipe), name=f"lure-{self.key}")

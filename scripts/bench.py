@@ -9,6 +9,10 @@
 - physics: the closed-loop MuJoCo evaluation against the raw engine (a pure rollout of
   the same model with precomputed controls), in physics steps per second, the time of a
   30-minute episode and the projected time of the paper's protocol;
+- render: overhead-camera video rendering + encoding frames per second;
+- dask: physics evaluation on 1 and 2 local single-threaded Dask workers: throughput,
+  speed-up, the overhead per generation of distributing, and the paper's protocol
+  projected on N workers;
 - paper protocol projections from those figures.
 ``--json`` prints one flat object.
 """
@@ -108,7 +112,53 @@ def bench_physics(repeat: int, population: int = 16, frames: int = 300) -> dict[
     }
 
 
-BENCHES = {"kinematic": bench_kinematic, "physics": bench_physics}
+def bench_render(repeat: int) -> dict[str, float]:
+    """Overhead-camera video: MuJoCo offscreen rendering + mp4 encoding, 500 x 500."""
+    from lure.render import render_benchmark
+
+    fps = max(render_benchmark(seconds=20.0) for _ in range(max(1, repeat // 2)))
+    return {"render_fps": fps, "render_30min_video_min": 27000 / fps / 60}
+
+
+def bench_dask(repeat: int, population: int = 8, frames: int = 150) -> dict[str, float]:
+    """Physics evaluation on a Dask LocalCluster of 1 and 2 single-threaded workers.
+
+    Throughput is individuals evaluated per second in whole generations (after the
+    workers have installed the evaluation); the overhead is the 1-worker cluster's
+    generation time minus the same evaluation in-process on one thread.
+    """
+    from lure.distributed import ExecutorEvaluation, Recipe, start_dask
+    from lure.evolution import RunConfig, build_evaluation
+    from lure.io import load_trials
+
+    trials = load_trials("default")
+    cfg = RunConfig(physics=True, population=population, steps=frames, seed=0,
+                    physics_options={"threads": 1})
+    local, spec = build_evaluation(cfg, trials)
+    genomes = np.random.default_rng(0).normal(0, 1, (population, spec.n_params))
+    t_serial = best_time(lambda: local(genomes), repeat)
+    out: dict[str, float] = {}
+    times = {}
+    for workers in (1, 2):
+        client = start_dask("local", workers)
+        ev = ExecutorEvaluation(local, Recipe(cfg.to_dict(), trials), client=client,
+                                workers=workers, owns_client=True)
+        times[workers] = best_time(lambda: ev(genomes), repeat)  # noqa: B023
+        ev.close()
+        out[f"dask_{workers}_worker_individuals_per_s"] = population / times[workers]
+    out["dask_speedup_2_workers"] = times[1] / times[2]
+    out["dask_overhead_per_generation_s"] = times[1] - t_serial
+    per_ind_episode = times[2] * 2 / population * (27000 / frames)  # one worker-second each
+    protocol = PAPER["population"] * PAPER["generations"] * PAPER["runs"] * PAPER["cases"]
+    for n in (2, 16, 64, 256):
+        eff = out["dask_speedup_2_workers"] / 2  # parallel efficiency measured at 2 workers
+        out[f"paper_protocol_physics_h_on_{n}_workers"] = protocol * per_ind_episode / (n * eff) \
+            / 3600
+    return out
+
+
+BENCHES = {"kinematic": bench_kinematic, "physics": bench_physics, "render": bench_render,
+           "dask": bench_dask}
 
 
 def main(argv: list[str] | None = None) -> int:

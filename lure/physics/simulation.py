@@ -124,10 +124,14 @@ class PhysicsSimulation:
     def _initial_state(self, models: list[mujoco.MjModel], pose: np.ndarray) -> np.ndarray:
         """Full-physics states with lure and carrier together, at rest, at ``pose``."""
         state = np.empty((len(models), mujoco.mj_stateSize(models[0], FULL)))
+        done: dict[int, np.ndarray] = {}  # nominal physics: one model, placed once
         for i, m in enumerate(models):
-            d = mujoco.MjData(m)
-            LurePhysics(m).place(d, np.asarray(pose[:2], float), float(pose[2]))
-            mujoco.mj_getState(m, d, state[i], FULL)
+            if id(m) not in done:
+                d = mujoco.MjData(m)
+                LurePhysics(m).place(d, np.asarray(pose[:2], float), float(pose[2]))
+                done[id(m)] = np.empty(state.shape[1])
+                mujoco.mj_getState(m, d, done[id(m)], FULL)
+            state[i] = done[id(m)]
         return state
 
     def drive(self, scenario: Scenario, commands: np.ndarray, first: int = 0
