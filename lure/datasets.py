@@ -15,13 +15,13 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .arena import SquareArena
+from .atomic import write_atomic
 from .fishmodel import MODEL_VERSION, FishParams, calibrated, simulate
 from .trajectory import Trajectory
 
@@ -46,19 +46,6 @@ def cache_key(spec: dict[str, Any]) -> str:
     """Short hash of a generation spec (parameters, seed, sizes, model version)."""
     blob = json.dumps(spec, sort_keys=True, separators=(",", ":")).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
-
-
-def _write_npz_atomic(path: Path, **arrays: np.ndarray) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp.npz", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **arrays)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _read_npz(path: Path, shape: tuple[int, ...], key: str) -> np.ndarray | None:
@@ -91,7 +78,8 @@ def synthetic(n_trials: int = DEFAULT_TRIALS, n_fish: int = DEFAULT_FISH,
         trials = simulate(arena, n_fish, n_frames, seed, params, n_trials, fps=FPS)
         pos = np.stack([t.positions for t in trials]).astype(np.float32)
         if cache:
-            _write_npz_atomic(path, positions=pos, meta=np.array(json.dumps({**spec, "key": key})))
+            meta = np.array(json.dumps({**spec, "key": key}))
+            write_atomic(path, lambda f: np.savez_compressed(f, positions=pos, meta=meta))
     prov = {"source": f"lure.datasets.{name}", "seed": int(seed),
             "model_version": MODEL_VERSION, "params": params.to_dict(), "cache_key": key}
     return [Trajectory(pos[k].astype(np.float64), FPS, arena,

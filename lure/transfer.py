@@ -188,7 +188,7 @@ def transfer_figure(rows: Sequence[Mapping[str, Any]], out: str | Path,
     conds = list(dict.fromkeys(r["condition"] for r in rows))
     width = 0.8 / len(conds)
     colours = plt.get_cmap("tab10")
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.2 * len(conds) * len(names) + 2), 4.2))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.7 * len(conds) * len(names) + 2), 4.2))
     for j, cond in enumerate(conds):
         for i, ctrl in enumerate(names):
             r = next((r for r in rows if r["controller"] == ctrl and r["condition"] == cond),
@@ -198,7 +198,7 @@ def transfer_figure(rows: Sequence[Mapping[str, Any]], out: str | Path,
             x = i + (j - (len(conds) - 1) / 2) * width
             ax.bar(x, r["S"], width * 0.9, yerr=r["S_sd"] if r["draws"] > 1 else None,
                    color=colours(j % 10), edgecolor="k", hatch="//" if r["own"] else None,
-                   label=cond if i == 0 else None, capsize=2)
+                   capsize=2)
             text = "train" if r["own"] else f"{r['gap']:+.3f}"
             ax.text(x, r["S"] + r["S_sd"] + 0.01, text, ha="center", va="bottom",
                     fontsize=7, rotation=90)
@@ -207,7 +207,9 @@ def transfer_figure(rows: Sequence[Mapping[str, Any]], out: str | Path,
     ax.set_ylim(0, 1.15)
     ax.set_title("Transfer: S per evaluation condition (hatched: training condition; "
                  "labels: gap in S)", fontsize=9)
-    ax.legend(fontsize=7, ncol=min(3, len(conds)), loc="upper right")
+    handles = [figures.Patch(facecolor=colours(j % 10), edgecolor="k", label=c)
+               for j, c in enumerate(conds)]
+    ax.legend(handles=handles, fontsize=7, ncol=min(3, len(conds)), loc="upper right")
     fig.tight_layout()
     return figures.save(fig, Path(out), name)
 

@@ -23,8 +23,9 @@ import time
 from pathlib import Path
 
 from lure.arena import SquareArena, arena_from_dict
+from lure.atomic import write_json
 from lure.fishmodel import calibrated, load_params, simulate
-from lure.fishmodel.params import PARAMS_PATH, RING_PATH, write_json_atomic
+from lure.fishmodel.params import PARAMS_PATH, RING_PATH
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -73,7 +74,7 @@ def cmd_calibrate(args: argparse.Namespace, argv: list[str]) -> int:
     arena = trials[0].arena
     if arena is None:
         sys.exit(f"{args.data}: the trials have no arena")
-    write_json_atomic(args.arena_out, {
+    write_json(args.arena_out, {
         **arena.to_dict(), "source": f"fitted to the fish positions of {args.data} by lure.io",
         "command": "python scripts/fishmodel.py " + shlex.join(argv)})
     out = Path(args.out)
@@ -85,7 +86,7 @@ def cmd_calibrate(args: argparse.Namespace, argv: list[str]) -> int:
                        args.replicas, ckpt, base, progress=not args.quiet)
     record["command"] = "python scripts/fishmodel.py " + shlex.join(argv)
     record["data"] = args.data
-    write_json_atomic(out, record)
+    write_json(out, record)
     ckpt.unlink(missing_ok=True)
     h = record["scores"]["holdout"]
     print(f"wrote {out} ({record['calibration']['total_seconds']:.0f} s)")

@@ -9,9 +9,10 @@ import pytest
 
 from lure import RingArena, SquareArena
 from lure.arena import arena_from_dict
+from lure.atomic import write_json
 from lure.fishmodel import FishParams, LiveFishGroup, calibrated, run_live, simulate
 from lure.fishmodel.calibrate import from_unit, to_unit
-from lure.fishmodel.params import BOUNDS, RING_PATH, load_params, write_json_atomic
+from lure.fishmodel.params import BOUNDS, RING_PATH, load_params
 
 RING = RingArena(centre=(0.567, 0.580), r_inner=0.171, r_outer=0.298)
 SQUARE = SquareArena(1.0)
@@ -121,7 +122,7 @@ def test_live_closed_loop_policy_sees_fish(params):
 
 def test_params_json_roundtrip(tmp_path, params):
     p = tmp_path / "p.json"
-    write_json_atomic(p, {"params": params.to_dict(), "command": "x"})
+    write_json(p, {"params": params.to_dict(), "command": "x"})
     assert load_params(p) == params
     assert from_unit(to_unit(params), params).to_dict() == pytest.approx(params.to_dict())
     with pytest.raises(ValueError):

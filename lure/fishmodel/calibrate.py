@@ -10,9 +10,7 @@ run resumes where it stopped.
 
 from __future__ import annotations
 
-import os
 import pickle
-import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -22,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..arena import Arena
+from ..atomic import write_pickle
 from ..features import FEATURES
 from ..score import Scorer, summarise
 from ..trajectory import Trajectory
@@ -76,13 +75,6 @@ class Objective:
         return pooled_score(self.scorer, self.simulate(from_unit(x, self.base), seed))["S"]
 
 
-def _save_pickle_atomic(path: Path, obj: Any) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "wb") as f:
-        pickle.dump(obj, f)
-    os.replace(tmp, path)
-
-
 def run_cma(objective: Objective, generations: int, popsize: int, seed: int,
             checkpoint: Path | None = None, sigma0: float = 0.2,
             progress: bool = True) -> dict[str, Any]:
@@ -119,7 +111,7 @@ def run_cma(objective: Objective, generations: int, popsize: int, seed: int,
         state["gen"] += 1
         state["elapsed"] += time.perf_counter() - t0
         if checkpoint is not None:
-            _save_pickle_atomic(checkpoint, state)
+            write_pickle(checkpoint, state)
         bar.set_postfix(S=f"{fs[k]:.3f}", best=f"{state['best_f']:.3f}", sigma=f"{es.sigma:.3f}")
         bar.update(1)
     bar.close()

@@ -8,8 +8,6 @@ fitted to the papaspyros2019 fish-only trials, stored in ``data/fish_params.json
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
@@ -91,22 +89,6 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "d1_att": (0.01, 0.2), "l_att": (0.02, 0.5), "gamma_ali": (0.0, 1.5), "l_ali": (0.02, 0.5),
     "noise": (0.0, 0.005),
 }
-
-
-def write_json_atomic(path: str | Path, obj: Any) -> None:
-    """Write JSON to ``path`` through a temporary file and an atomic rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(obj, f, indent=2)
-            f.write("\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def load_params(path: str | Path) -> FishParams:
