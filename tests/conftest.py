@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+# before any test module imports mujoco: it binds its GL backend at import
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest
 

@@ -1,12 +1,5 @@
 """MuJoCo physics: the tank, the magnet-coupled robot lure and replayed fish."""
 
-import os
-
-# headless by default: dm_control would otherwise try (and warn about) an X display
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-# ruff: noqa: E402
-
 from .model import compile_model, compose
 from .params import PhysicsParams
 from .physics import LurePhysics
