@@ -58,7 +58,6 @@ def rollout_kernel(kind: int, n_in: int, hdim: int):
     """The fused rollout, compiled for one architecture: with ``n_in`` and ``hdim`` as
     constants LLVM unrolls and vectorises the matrix-vector loops about twice as well."""
 
-    @kernel(parallel=True)
     def rollout(genomes: np.ndarray, wres_t: np.ndarray, leak: float, oxy: np.ndarray,
                 ocs: np.ndarray, init: np.ndarray, akind: int, ap: np.ndarray, norm: np.ndarray,
                 lim: np.ndarray, dt: float, margin: float, out: np.ndarray) -> None:
@@ -86,7 +85,10 @@ def rollout_kernel(kind: int, n_in: int, hdim: int):
                 out[i, t + 1, 0] = x
                 out[i, t + 1, 1] = yy
 
-    return rollout
+    # one cache file per architecture: numba numbers the entries of a function's cache
+    # index by count, and processes compiling different entries at once could swap them
+    rollout.__qualname__ = f"rollout_{kind}_{n_in}_{hdim}"
+    return kernel(parallel=True)(rollout)
 
 
 @kernel()
