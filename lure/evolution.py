@@ -120,7 +120,7 @@ def build_evaluation(config: RunConfig, trials: list | None = None
         raise ValueError(f"trial indices {bad} out of range: {config.data} has {len(trials)} "
                          "trials (0-based)")
     scenarios = [make_scenario(trials[k], config.focal, config.steps, index=k) for k in chosen]
-    fish_only = [t.agents(t.fish_indices) if t.robot_indices else t for t in trials]
+    fish_only = [t.fish_only() for t in trials]
     scorer = Scorer(fish_only)
     spec = ControllerSpec(config.controller, scenarios[0].n_inputs,
                           reservoir_seed=config.run_seed)

@@ -174,8 +174,7 @@ class Scorer:
 
 def group_samples(traj: Trajectory) -> dict[str, np.ndarray]:
     """Samples of a trajectory's fish as a whole group (robots left out)."""
-    fish = traj.fish_indices
-    t = traj if len(fish) == traj.n_agents else traj.agents(fish)
+    t = traj.fish_only()
     samples = feature_samples(t, focal=None)
     _check_samples(t, samples)
     return samples

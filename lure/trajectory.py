@@ -194,6 +194,10 @@ class Trajectory:
         return replace(self, positions=self.positions[:, idx], quality=q,
                        roles=tuple(self.roles[i] for i in idx))
 
+    def fish_only(self) -> Trajectory:
+        """The trajectory without its robot agents (itself when it has none)."""
+        return self.agents(self.fish_indices) if self.robot_indices else self
+
     def with_roles(self, roles: tuple[str, ...] | list[str]) -> Trajectory:
         return replace(self, roles=tuple(roles))
 

@@ -100,7 +100,7 @@ def evaluate_condition(controller: Controller, config: Mapping[str, Any],
     if scenarios[0].n_inputs != controller.spec.n_inputs:
         raise ValueError(f"controller expects {controller.spec.n_inputs} inputs; the trials "
                          f"give {scenarios[0].n_inputs}")
-    scorer = Scorer([t.agents(t.fish_indices) if t.robot_indices else t for t in trials])
+    scorer = Scorer([t.fish_only() for t in trials])
     sim = make_condition_simulation(condition, controller.limits, seed)
     reps = max(1, draws) if condition.stochastic else 1
     try:

@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     ctrl = Controller.load(path)
     trials = load_trials(args.data)
     chosen = args.trials if args.trials is not None else list(range(len(trials)))
-    scorer = Scorer([t.agents(t.fish_indices) if t.robot_indices else t for t in trials])
+    scorer = Scorer([t.fish_only() for t in trials])
     scenarios = [make_scenario(trials[k], args.focal, args.steps, index=k) for k in chosen]
     if scenarios[0].n_inputs != ctrl.spec.n_inputs:
         print(f"error: {path} expects {ctrl.spec.n_inputs} inputs "

@@ -118,7 +118,7 @@ def group_by_case(runs: Iterable[Run]) -> dict[str, list[Run]]:
 
 def fish_only(trials: Sequence[Trajectory]) -> list[Trajectory]:
     """Each trial's fish, robots left out (as the evaluation's reference)."""
-    return [t.agents(t.fish_indices) if t.robot_indices else t for t in trials]
+    return [t.fish_only() for t in trials]
 
 
 class DataCache:
