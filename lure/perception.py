@@ -46,7 +46,7 @@ class Normalisation:
         return asdict(self)
 
 
-@kernel()
+@kernel(inline=True)
 def perceive(px: float, py: float, c: float, s: float, v: float, v_prev: float, w: float,
              w_prev: float, oxy: np.ndarray, ocs: np.ndarray, kind: int, ap: np.ndarray,
              norm: np.ndarray, out: np.ndarray, dist: np.ndarray, order: np.ndarray) -> None:
@@ -54,6 +54,7 @@ def perceive(px: float, py: float, c: float, s: float, v: float, v_prev: float, 
     sin); the others at ``oxy`` (M, 2) with headings ``ocs`` (M, 2) = (cos, sin) (NaN if
     unknown)."""
     m = oxy.shape[0]
+    inv_dist, inv_wall = 1.0 / norm[0], 1.0 / norm[1]
     for j in range(m):
         dx, dy = oxy[j, 0] - px, oxy[j, 1] - py
         d = math.sqrt(dx * dx + dy * dy)
@@ -81,13 +82,14 @@ def perceive(px: float, py: float, c: float, s: float, v: float, v_prev: float, 
             dx, dy = oxy[j, 0] - px, oxy[j, 1] - py
             d = dist[j]
             if d > 1e-12:
-                ex, ey = dx / d, dy / d
+                inv = 1.0 / d
+                ex, ey = dx * inv, dy * inv
                 out[k] = ex * c + ey * s
                 out[k + 1] = ey * c - ex * s
             else:
                 out[k] = 0.0
                 out[k + 1] = 0.0
-            out[k + 2] = d / norm[0]
+            out[k + 2] = d * inv_dist
             hc, hs = ocs[j, 0], ocs[j, 1]
             if hc == hc:
                 out[k + 3] = hc * c + hs * s
@@ -99,11 +101,12 @@ def perceive(px: float, py: float, c: float, s: float, v: float, v_prev: float, 
     dw, nx, ny = nearest_wall(px, py, kind, ap)
     out[k] = nx * c + ny * s
     out[k + 1] = ny * c - nx * s
-    out[k + 2] = dw / norm[1]
-    out[k + 3] = v / norm[2]
-    out[k + 4] = v_prev / norm[2]
-    out[k + 5] = w / norm[3]
-    out[k + 6] = w_prev / norm[3]
+    inv_v, inv_w = 1.0 / norm[2], 1.0 / norm[3]
+    out[k + 2] = dw * inv_wall
+    out[k + 3] = v * inv_v
+    out[k + 4] = v_prev * inv_v
+    out[k + 5] = w * inv_w
+    out[k + 6] = w_prev * inv_w
 
 
 @kernel()

@@ -56,10 +56,18 @@ def test_killed_pool_worker_is_replaced(trials):
         par(g[:2])  # warm up: workers started and installed
         victim = next(iter(par.executor._processes))
         old_pool = par.executor
-        timer = threading.Timer(0.15, os.kill, (victim, signal.SIGKILL))
-        timer.start()
-        got = par(g)  # ~0.5 s of work: the worker dies in the middle
-        timer.join()
+
+        def kill_mid_generation() -> None:  # once some of the 8 chunks are done, not all
+            pending = old_pool._pending_work_items
+            deadline = time.monotonic() + 60
+            while not 0 < len(pending) < 8 and time.monotonic() < deadline:
+                time.sleep(0.0005)
+            os.kill(victim, signal.SIGKILL)
+
+        killer = threading.Thread(target=kill_mid_generation)
+        killer.start()
+        got = par(g)
+        killer.join()
         assert par.executor is not old_pool  # the broken pool was replaced
     finally:
         par.close()

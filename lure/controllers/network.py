@@ -14,14 +14,16 @@ run over contiguous memory):
 Arithmetic is float32 (weights are cast once per rollout with ``as_weights``): twice
 the SIMD width of float64, and far more precision than evolved weights carry. ``tanh``
 is a rational minimax approximation (Eigen's) that vectorises; its absolute error is
-below 1e-6 against ``numpy.tanh``.
+below 1e-6 against ``numpy.tanh``. Every sum runs in an order fixed by the code (input
+rows one after another, output layers by a pairwise tree), never one the compiler picks,
+so a controller gives the same bits in every process, compiled or loaded from cache.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..jit import kernel
+from ..jit import fma, kernel
 
 MLP, ESN = 0, 1
 N_OUT = 2
@@ -33,6 +35,7 @@ def as_weights(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=WEIGHT_DTYPE)
 
 
+@kernel(inline=True)
 def n_params(kind: int, n_in: int, n_hidden: int) -> int:
     if kind == MLP:
         return n_in * n_hidden + n_hidden + N_OUT * n_hidden + N_OUT
@@ -56,73 +59,119 @@ def fast_tanh(x):
     return p / q
 
 
-@kernel()
-def mlp_step(g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, h: np.ndarray,
-             y: np.ndarray) -> None:
-    b1 = n_in * hdim
-    for k in range(hdim):
-        h[k] = g[b1 + k]
-    for i in range(n_in):
-        xi = np.float32(x[i])
-        base = i * hdim
-        for k in range(hdim):
-            h[k] += xi * g[base + k]
-    for k in range(hdim):
-        h[k] = fast_tanh(h[k])
-    w2 = b1 + hdim
-    b2 = w2 + N_OUT * hdim
-    for o in range(N_OUT):
-        acc = np.float32(g[b2 + o])
-        base = w2 + o * hdim
-        for k in range(hdim):
-            acc += g[base + k] * h[k]
-        y[o] = fast_tanh(acc)
+@kernel(inline=True)
+def scratch_size(hdim: int) -> int:
+    """Length of the float32 scratch buffer of one controller: ``hdim`` activations and
+    two output-product buffers padded to a power of two (their tails stay zero)."""
+    pad = 8
+    while pad < hdim:
+        pad *= 2
+    return hdim + 2 * pad
 
 
-@kernel()
-def esn_step(g: np.ndarray, n_in: int, rdim: int, x: np.ndarray, wres_t: np.ndarray,
-             leak: float, r: np.ndarray, pre: np.ndarray, y: np.ndarray) -> None:
-    """Advance the reservoir ``r`` and overwrite ``y`` (which holds y_prev on entry)."""
-    for k in range(rdim):
-        pre[k] = 0.0
-    for i in range(n_in):
-        xi = np.float32(x[i])
-        base = i * rdim
-        for k in range(rdim):
-            pre[k] += xi * g[base + k]
-    fb = n_in * rdim
-    for o in range(N_OUT):
-        yo = np.float32(y[o])
-        base = fb + o * rdim
-        for k in range(rdim):
-            pre[k] += yo * g[base + k]
-    for j in range(rdim):
-        rj = r[j]
-        for k in range(rdim):
-            pre[k] += rj * wres_t[j, k]
-    a = np.float32(leak)
-    for k in range(rdim):
-        r[k] = (np.float32(1.0) - a) * r[k] + a * fast_tanh(pre[k])
-    wout = fb + N_OUT * rdim
-    woo = wout + N_OUT * rdim
-    bout = woo + N_OUT * N_OUT
-    y0, y1 = np.float32(y[0]), np.float32(y[1])
-    for o in range(N_OUT):
-        acc = g[bout + o] + g[woo + 2 * o] * y0 + g[woo + 2 * o + 1] * y1
-        base = wout + o * rdim
-        for k in range(rdim):
-            acc += g[base + k] * r[k]
-        y[o] = fast_tanh(acc)
+def scratch(hdim: int) -> np.ndarray:
+    """A zeroed scratch buffer for ``step`` (the padding must start at zero)."""
+    return np.zeros(scratch_size(hdim), dtype=WEIGHT_DTYPE)
 
 
 @kernel(inline=True)
-def step(kind: int, g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, wres_t: np.ndarray,
+def accumulate(acc: np.ndarray, w: np.ndarray, off: int, x: np.ndarray, n: int,
+               width: int) -> None:
+    """``acc[k] += sum_j x[j] * w[off + j * width + k]`` for ``j < n``, ``k < width``.
+
+    Rows are added one after another, in order, each as a fused multiply-add, three per
+    pass over ``acc`` (a third of the loads and stores of one pass per row).
+    """
+    j = 0
+    while j + 3 <= n:
+        x0, x1, x2 = np.float32(x[j]), np.float32(x[j + 1]), np.float32(x[j + 2])
+        o0 = off + j * width
+        o1 = o0 + width
+        o2 = o1 + width
+        for k in range(width):
+            acc[k] = fma(x2, w[o2 + k], fma(x1, w[o1 + k], fma(x0, w[o0 + k], acc[k])))
+        j += 3
+    while j < n:
+        x0 = np.float32(x[j])
+        o0 = off + j * width
+        for k in range(width):
+            acc[k] = fma(x0, w[o0 + k], acc[k])
+        j += 1
+
+
+@kernel(inline=True)
+def tree_sums(p: np.ndarray, q: np.ndarray, n: int) -> tuple[np.float32, np.float32]:
+    """Sums of ``p[:n]`` and ``q[:n]`` (``n`` a power of two >= 8) by pairwise halving in
+    place down to eight lanes, then a fixed tree: an order that vectorises without letting
+    the compiler reassociate."""
+    w = n // 2
+    while w >= 8:
+        for k in range(w):
+            p[k] += p[k + w]
+            q[k] += q[k + w]
+        w //= 2
+    return (((p[0] + p[4]) + (p[2] + p[6])) + ((p[1] + p[5]) + (p[3] + p[7])),
+            ((q[0] + q[4]) + (q[2] + q[6])) + ((q[1] + q[5]) + (q[3] + q[7])))
+
+
+@kernel(inline=True)
+def mlp_step(g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, buf: np.ndarray,
+             y: np.ndarray) -> None:
+    """``buf`` from ``scratch(hdim)``."""
+    b1 = n_in * hdim
+    w2 = b1 + hdim
+    b2 = w2 + N_OUT * hdim
+    pad = (buf.shape[0] - hdim) // 2
+    h, p, q = buf[:hdim], buf[hdim:hdim + pad], buf[hdim + pad:]
+    for k in range(hdim):
+        h[k] = g[b1 + k]
+    accumulate(h, g, 0, x, n_in, hdim)
+    for k in range(hdim):
+        t = fast_tanh(h[k])
+        p[k] = g[w2 + k] * t
+        q[k] = g[w2 + hdim + k] * t
+    s0, s1 = tree_sums(p, q, pad)
+    y[0] = fast_tanh(g[b2] + s0)
+    y[1] = fast_tanh(g[b2 + 1] + s1)
+
+
+@kernel(inline=True)
+def esn_step(g: np.ndarray, n_in: int, rdim: int, x: np.ndarray, wres: np.ndarray,
+             leak: float, r: np.ndarray, buf: np.ndarray, y: np.ndarray) -> None:
+    """Advance the reservoir ``r`` and overwrite ``y`` (which holds y_prev on entry);
+    ``wres`` is the transposed reservoir flattened, ``buf`` from ``scratch(rdim)``."""
+    fb = n_in * rdim
+    wout = fb + N_OUT * rdim
+    woo = wout + N_OUT * rdim
+    bout = woo + N_OUT * N_OUT
+    pad = (buf.shape[0] - rdim) // 2
+    pre, p, q = buf[:rdim], buf[rdim:rdim + pad], buf[rdim + pad:]
+    for k in range(rdim):
+        pre[k] = 0.0
+    accumulate(pre, g, 0, x, n_in, rdim)
+    accumulate(pre, g, fb, y, N_OUT, rdim)
+    accumulate(pre, wres, 0, r, rdim, rdim)
+    a = np.float32(leak)
+    for k in range(rdim):
+        rk = (np.float32(1.0) - a) * r[k] + a * fast_tanh(pre[k])
+        r[k] = rk
+        p[k] = g[wout + k] * rk
+        q[k] = g[wout + rdim + k] * rk
+    y0, y1 = np.float32(y[0]), np.float32(y[1])
+    s0, s1 = tree_sums(p, q, pad)
+    y[0] = fast_tanh((g[bout] + g[woo] * y0 + g[woo + 1] * y1) + s0)
+    y[1] = fast_tanh((g[bout + 1] + g[woo + 2] * y0 + g[woo + 3] * y1) + s1)
+
+
+@kernel(inline=True)
+def step(kind: int, g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, wres: np.ndarray,
          leak: float, r: np.ndarray, buf: np.ndarray, y: np.ndarray) -> None:
-    """One controller step; ``r`` is the recurrent state (unused by the MLP)."""
+    """One controller step; ``r`` is the recurrent state (unused by the MLP), ``wres``
+    the flattened transposed reservoir, ``buf`` from ``scratch(hdim)``."""
     if kind == MLP:
         mlp_step(g, n_in, hdim, x, buf, y)
     else:
-        esn_step(g, n_in, hdim, x, wres_t, leak, r, buf, y)
+        esn_step(g, n_in, hdim, x, wres, leak, r, buf, y)
 
 
 @kernel()
@@ -132,6 +181,9 @@ def step_batch(kind: int, genomes: np.ndarray, n_in: int, hdim: int, x: np.ndarr
 
     ``genomes``, ``wres_t`` and ``r`` are float32 (``as_weights``).
     """
+    if genomes.shape[1] != n_params(kind, n_in, hdim) or x.shape[1] != n_in:
+        raise ValueError("genome length or input count does not match the architecture")
+    wres = wres_t.reshape(-1)
+    buf = np.zeros(scratch_size(hdim), dtype=np.float32)
     for i in range(genomes.shape[0]):
-        buf = np.empty(hdim, dtype=np.float32)
-        step(kind, genomes[i], n_in, hdim, x[i], wres_t, leak, r[i], buf, y[i])
+        step(kind, genomes[i], n_in, hdim, x[i], wres, leak, r[i], buf, y[i])

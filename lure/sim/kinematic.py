@@ -17,7 +17,7 @@ import numpy as np
 from numba import prange
 
 from ..controllers import ControllerSpec
-from ..controllers.network import as_weights, step
+from ..controllers.network import as_weights, scratch_size, step
 from ..geometry import arena_code, clamp_inside
 from ..jit import kernel
 from ..limits import MotionLimits
@@ -58,7 +58,7 @@ def rollout_kernel(kind: int, n_in: int, hdim: int):
     """The fused rollout, compiled for one architecture: with ``n_in`` and ``hdim`` as
     constants LLVM unrolls and vectorises the matrix-vector loops about twice as well."""
 
-    def rollout(genomes: np.ndarray, wres_t: np.ndarray, leak: float, oxy: np.ndarray,
+    def rollout(genomes: np.ndarray, wres: np.ndarray, leak: float, oxy: np.ndarray,
                 ocs: np.ndarray, init: np.ndarray, akind: int, ap: np.ndarray, norm: np.ndarray,
                 lim: np.ndarray, dt: float, margin: float, out: np.ndarray) -> None:
         n_frames, m = oxy.shape[0], oxy.shape[1]
@@ -68,7 +68,7 @@ def rollout_kernel(kind: int, n_in: int, hdim: int):
             dist = np.empty(m)
             order = np.empty(m, dtype=np.int64)
             r = np.zeros(hdim, dtype=np.float32)
-            buf = np.empty(hdim, dtype=np.float32)
+            buf = np.zeros(scratch_size(hdim), dtype=np.float32)
             y = np.zeros(2)
             x, yy, th, v, w = init[0], init[1], init[2], init[3], init[4]
             c, s = math.cos(th), math.sin(th)
@@ -78,7 +78,7 @@ def rollout_kernel(kind: int, n_in: int, hdim: int):
             for t in range(n_frames - 1):
                 perceive(x, yy, c, s, v, vp, w, wp, oxy[t], ocs[t], akind, ap, norm, inp, dist,
                          order)
-                step(kind, g, n_in, hdim, inp, wres_t, leak, r, buf, y)
+                step(kind, g, n_in, hdim, inp, wres, leak, r, buf, y)
                 vp, wp = v, w
                 x, yy, th, v, w, c, s = _advance(x, yy, th, v, w, y[0], y[1], lim, dt, akind,
                                                  ap, margin)
@@ -138,7 +138,7 @@ class KinematicSimulation:
         akind, ap = arena_code(scenario.trial.arena)
         out = np.empty((genomes.shape[0], scenario.n_frames, 2))
         rollout_kernel(spec.code, spec.n_inputs, spec.n_hidden)(
-            genomes, as_weights(spec.reservoir_t), spec.leak, scenario.others_xy,
+            genomes, as_weights(spec.reservoir_t).reshape(-1), spec.leak, scenario.others_xy,
             scenario.others_heading, scenario.init, akind, ap, normalisation.array(),
             self.limits.array(), scenario.trial.dt, self.margin, out)
         return out
