@@ -120,12 +120,33 @@ def bench_render(repeat: int) -> dict[str, float]:
     return {"render_fps": fps, "render_30min_video_min": 27000 / fps / 60}
 
 
-def bench_dask(repeat: int, population: int = 8, frames: int = 150) -> dict[str, float]:
-    """Physics evaluation on a Dask LocalCluster of 1 and 2 single-threaded workers.
+def host_counters() -> np.ndarray | None:
+    """Linux's whole-machine CPU counters (user .. steal), or None elsewhere."""
+    try:
+        with open("/proc/stat") as f:
+            return np.array(f.readline().split()[1:9], dtype=float)
+    except OSError:
+        return None
+
+
+def steal_fraction(before: np.ndarray | None, after: np.ndarray | None) -> float:
+    """Share of the machine's CPU time the hypervisor took between two readings."""
+    if before is None or after is None:
+        return float("nan")
+    d = after - before
+    return float(d[7] / d.sum()) if d.sum() > 0 else float("nan")
+
+
+def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str, float]:
+    """Physics evaluation on Dask LocalClusters of 1 and 2 single-threaded workers.
 
     Throughput is individuals evaluated per second in whole generations (after the
-    workers have installed the evaluation); the overhead is the 1-worker cluster's
-    generation time minus the same evaluation in-process on one thread.
+    workers have installed the evaluation). The two clusters are timed in alternation,
+    best of ``repeat`` each, so both see the same host; the share of CPU time the
+    hypervisor stole (``/proc/stat``) during the best generation of each is reported
+    beside the speed-up: on a virtual machine it bounds what two workers can gain.
+    The overhead is the 1-worker generation time minus the same evaluation in-process
+    on one thread.
     """
     from lure.distributed import ExecutorEvaluation, Recipe, start_dask
     from lure.evolution import RunConfig, build_evaluation
@@ -137,18 +158,31 @@ def bench_dask(repeat: int, population: int = 8, frames: int = 150) -> dict[str,
     local, spec = build_evaluation(cfg, trials)
     genomes = np.random.default_rng(0).normal(0, 1, (population, spec.n_params))
     t_serial = best_time(lambda: local(genomes), repeat)
-    out: dict[str, float] = {}
-    times = {}
+    evs = {}
     for workers in (1, 2):
-        client = start_dask("local", workers)
-        ev = ExecutorEvaluation(local, Recipe(cfg.to_dict(), trials), client=client,
-                                workers=workers, owns_client=True)
-        times[workers] = best_time(lambda: ev(genomes), repeat)  # noqa: B023
+        evs[workers] = ExecutorEvaluation(local, Recipe(cfg.to_dict(), trials),
+                                          client=start_dask("local", workers), workers=workers,
+                                          owns_client=True)
+        evs[workers](genomes)  # warm-up: plugin installed, kernels loaded
+    times: dict[int, list[float]] = {1: [], 2: []}
+    steal: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(repeat):
+        for workers, ev in evs.items():
+            before = host_counters()
+            t0 = time.perf_counter()
+            ev(genomes)
+            times[workers].append(time.perf_counter() - t0)
+            steal[workers].append(steal_fraction(before, host_counters()))
+    for ev in evs.values():
         ev.close()
-        out[f"dask_{workers}_worker_individuals_per_s"] = population / times[workers]
-    out["dask_speedup_2_workers"] = times[1] / times[2]
-    out["dask_overhead_per_generation_s"] = times[1] - t_serial
-    per_ind_episode = times[2] * 2 / population * (27000 / frames)  # one worker-second each
+    best = {w: min(t) for w, t in times.items()}
+    out: dict[str, float] = {f"dask_{w}_worker_individuals_per_s": population / best[w]
+                             for w in best}
+    out["dask_speedup_2_workers"] = best[1] / best[2]
+    for w in (1, 2):  # during the best generation of each
+        out[f"dask_host_steal_{w}_worker"] = steal[w][int(np.argmin(times[w]))]
+    out["dask_overhead_per_generation_s"] = best[1] - t_serial
+    per_ind_episode = best[2] * 2 / population * (27000 / frames)  # one worker-second each
     protocol = PAPER["population"] * PAPER["generations"] * PAPER["runs"] * PAPER["cases"]
     for n in (2, 16, 64, 256):
         eff = out["dask_speedup_2_workers"] / 2  # parallel efficiency measured at 2 workers
