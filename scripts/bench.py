@@ -145,6 +145,8 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
     best of ``repeat`` each, so both see the same host; the share of CPU time the
     hypervisor stole (``/proc/stat``) during the best generation of each is reported
     beside the speed-up: on a virtual machine it bounds what two workers can gain.
+    ``dask_speedup_2_workers_cpu_time`` is the same ratio in the workers' CPU time, which
+    the hypervisor's steal does not inflate: the speed-up two whole cores would give.
     The overhead is the 1-worker generation time minus the same evaluation in-process
     on one thread.
     """
@@ -166,13 +168,16 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
         evs[workers](genomes)  # warm-up: plugin installed, kernels loaded
     times: dict[int, list[float]] = {1: [], 2: []}
     steal: dict[int, list[float]] = {1: [], 2: []}
+    busiest: dict[int, list[float]] = {1: [], 2: []}  # CPU seconds of the busiest worker
     for _ in range(repeat):
         for workers, ev in evs.items():
-            before = host_counters()
+            before, cpu0 = host_counters(), ev.client.run(time.process_time)
             t0 = time.perf_counter()
             ev(genomes)
             times[workers].append(time.perf_counter() - t0)
+            cpu1 = ev.client.run(time.process_time)
             steal[workers].append(steal_fraction(before, host_counters()))
+            busiest[workers].append(max(cpu1[w] - cpu0[w] for w in cpu0))
     for ev in evs.values():
         ev.close()
     best = {w: min(t) for w, t in times.items()}
@@ -181,6 +186,9 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
     out["dask_speedup_2_workers"] = best[1] / best[2]
     for w in (1, 2):  # during the best generation of each
         out[f"dask_host_steal_{w}_worker"] = steal[w][int(np.argmin(times[w]))]
+    # what two whole cores would give: CPU time (which excludes stolen time) of the
+    # 1-worker generation over that of the busier of the two workers
+    out["dask_speedup_2_workers_cpu_time"] = min(busiest[1]) / min(busiest[2])
     out["dask_overhead_per_generation_s"] = best[1] - t_serial
     per_ind_episode = best[2] * 2 / population * (27000 / frames)  # one worker-second each
     protocol = PAPER["population"] * PAPER["generations"] * PAPER["runs"] * PAPER["cases"]
