@@ -148,7 +148,7 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
     ``dask_speedup_2_workers_cpu_time`` is the same ratio in the workers' CPU time, which
     the hypervisor's steal does not inflate: the speed-up two whole cores would give.
     The overhead is the 1-worker generation time minus the same evaluation in-process
-    on one thread.
+    on one thread (physics and numba).
     """
     from lure.distributed import ExecutorEvaluation, Recipe, start_dask
     from lure.evolution import RunConfig, build_evaluation
@@ -159,7 +159,12 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
                     physics_options={"threads": 1})
     local, spec = build_evaluation(cfg, trials)
     genomes = np.random.default_rng(0).normal(0, 1, (population, spec.n_params))
-    t_serial = best_time(lambda: local(genomes), repeat)
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # as on a worker
+    t_serial = best_time(lambda: local(genomes), max(1, repeat // 2))
+    numba.set_num_threads(threads)
     evs = {}
     for workers in (1, 2):
         evs[workers] = ExecutorEvaluation(local, Recipe(cfg.to_dict(), trials),
