@@ -63,6 +63,40 @@ def test_esn_matches_reference_over_time():
             np.testing.assert_allclose(r[i], r_ref[i], atol=5e-5)
 
 
+@pytest.mark.parametrize("kind", ["mlp", "esn"])
+@pytest.mark.parametrize(("n_in", "hidden"), [(5, 3), (8, 37), (13, 129)])
+def test_odd_sizes_match_reference(kind, n_in, hidden):
+    """Input counts and layer widths that leave tails in the grouped and tree sums."""
+    spec = ControllerSpec(kind, n_in, n_hidden=hidden, reservoir_seed=1)
+    rng = np.random.default_rng(hidden)
+    genomes = rng.normal(0, 0.5, (3, spec.n_params))
+    r = np.zeros((3, hidden), np.float32)
+    y = np.zeros((3, 2))
+    r_ref = [np.zeros(hidden) for _ in range(3)]
+    y_ref = [np.zeros(2) for _ in range(3)]
+    for _ in range(3):
+        x = rng.normal(0, 1, (3, n_in))
+        step_batch(spec.code, spec.weights(genomes), n_in, hidden, x,
+                   as_weights(spec.reservoir_t), spec.leak, r, y)
+        for i in range(3):
+            p = spec.unpack(genomes[i])
+            if kind == "mlp":
+                y_ref[i] = ref.mlp(p, x[i])
+            else:
+                r_ref[i], y_ref[i] = ref.esn(p, spec.reservoir, spec.leak, x[i], r_ref[i],
+                                             y_ref[i])
+            np.testing.assert_allclose(y[i], y_ref[i], atol=5e-5)
+
+
+def test_step_batch_refuses_a_wrong_architecture():
+    spec = ControllerSpec("mlp", N_IN)
+    genomes = spec.weights(np.zeros((2, spec.n_params)))
+    with pytest.raises(ValueError, match="architecture"):
+        step_batch(spec.code, genomes[:, :-1], N_IN, spec.n_hidden, np.zeros((2, N_IN)),
+                   as_weights(spec.reservoir_t), spec.leak, np.zeros((2, 100), np.float32),
+                   np.zeros((2, 2)))
+
+
 @pytest.mark.parametrize("arena", [SquareArena(), RingArena((0.5, 0.5), 0.2, 0.3)])
 def test_perception_matches_reference(arena):
     rng = np.random.default_rng(4)
