@@ -14,6 +14,9 @@
   speed-up, the overhead per generation of distributing, and the paper's protocol
   projected on N workers;
 - paper protocol projections from those figures.
+Every figure is the best of ``--repeat`` timings. On a virtual machine the hypervisor
+may take CPU time from the guest ("steal", from ``/proc/stat``); the ``*_host_steal*``
+keys give its share of the machine during the timings, so a slow figure can be read.
 ``--json`` prints one flat object.
 """
 
@@ -29,14 +32,40 @@ import numpy as np
 PAPER = {"population": 60, "generations": 300, "steps": 27000, "runs": 10, "cases": 3}
 
 
-def best_time(fn, repeat: int) -> float:
-    fn()  # warm-up: numba compilation, caches
-    times = []
+def host_counters() -> np.ndarray | None:
+    """Linux's whole-machine CPU counters (user .. steal), or None elsewhere."""
+    try:
+        with open("/proc/stat") as f:
+            return np.array(f.readline().split()[1:9], dtype=float)
+    except OSError:
+        return None
+
+
+def steal_fraction(before: np.ndarray | None, after: np.ndarray | None) -> float:
+    """Share of the machine's CPU time the hypervisor took between two readings."""
+    if before is None or after is None:
+        return float("nan")
+    d = after - before
+    return float(d[7] / d.sum()) if d.sum() > 0 else float("nan")
+
+
+def timed(fn, repeat: int) -> tuple[float, float]:
+    """Best wall time of ``repeat`` calls after a warm-up (numba compilation, caches),
+    and the share of the machine's CPU the hypervisor stole during that best call."""
+    fn()
+    best, steal = float("inf"), float("nan")
     for _ in range(repeat):
+        before = host_counters()
         t0 = time.perf_counter()
         fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+        t = time.perf_counter() - t0
+        if t < best:
+            best, steal = t, steal_fraction(before, host_counters())
+    return best, steal
+
+
+def best_time(fn, repeat: int) -> float:
+    return timed(fn, repeat)[0]
 
 
 def bench_kinematic(repeat: int) -> dict[str, float]:
@@ -55,10 +84,12 @@ def bench_kinematic(repeat: int) -> dict[str, float]:
         spec = ControllerSpec(kind, sc.n_inputs)
         norm = default_normalisation(sc.trial, sim.limits)
         genomes = np.random.default_rng(0).normal(0, 0.3, (PAPER["population"], spec.n_params))
-        t = best_time(lambda: sim.rollout(spec, genomes, sc, norm), repeat)  # noqa: B023
+        t, steal = timed(lambda: sim.rollout(spec, genomes, sc, norm), repeat)  # noqa: B023
         steps = genomes.shape[0] * (sc.n_frames - 1)
         key = "kinematic_robot_steps_per_s" if kind == "mlp" else "kinematic_esn_robot_steps_per_s"
         out[key] = steps / t
+        if kind == "mlp":
+            out["kinematic_host_steal"] = steal
         if kind == "mlp":
             ev = Evaluation(sim, spec, [sc], Scorer(trials), norm)
             te = best_time(lambda: ev(genomes), repeat)  # noqa: B023
@@ -118,23 +149,6 @@ def bench_render(repeat: int) -> dict[str, float]:
 
     fps = max(render_benchmark(seconds=20.0) for _ in range(max(1, repeat // 2)))
     return {"render_fps": fps, "render_30min_video_min": 27000 / fps / 60}
-
-
-def host_counters() -> np.ndarray | None:
-    """Linux's whole-machine CPU counters (user .. steal), or None elsewhere."""
-    try:
-        with open("/proc/stat") as f:
-            return np.array(f.readline().split()[1:9], dtype=float)
-    except OSError:
-        return None
-
-
-def steal_fraction(before: np.ndarray | None, after: np.ndarray | None) -> float:
-    """Share of the machine's CPU time the hypervisor took between two readings."""
-    if before is None or after is None:
-        return float("nan")
-    d = after - before
-    return float(d[7] / d.sum()) if d.sum() > 0 else float("nan")
 
 
 def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str, float]:
