@@ -69,11 +69,6 @@ def scratch_size(hdim: int) -> int:
     return hdim + 2 * pad
 
 
-def scratch(hdim: int) -> np.ndarray:
-    """A zeroed scratch buffer for ``step`` (the padding must start at zero)."""
-    return np.zeros(scratch_size(hdim), dtype=WEIGHT_DTYPE)
-
-
 @kernel(inline=True)
 def accumulate(acc: np.ndarray, w: np.ndarray, off: int, x: np.ndarray, n: int,
                width: int) -> None:
@@ -117,7 +112,7 @@ def tree_sums(p: np.ndarray, q: np.ndarray, n: int) -> tuple[np.float32, np.floa
 @kernel(inline=True)
 def mlp_step(g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, buf: np.ndarray,
              y: np.ndarray) -> None:
-    """``buf`` from ``scratch(hdim)``."""
+    """Overwrite ``y``; ``buf`` is float32 of ``scratch_size(hdim)``, zeroed once."""
     b1 = n_in * hdim
     w2 = b1 + hdim
     b2 = w2 + N_OUT * hdim
@@ -139,7 +134,7 @@ def mlp_step(g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, buf: np.ndarray
 def esn_step(g: np.ndarray, n_in: int, rdim: int, x: np.ndarray, wres: np.ndarray,
              leak: float, r: np.ndarray, buf: np.ndarray, y: np.ndarray) -> None:
     """Advance the reservoir ``r`` and overwrite ``y`` (which holds y_prev on entry);
-    ``wres`` is the transposed reservoir flattened, ``buf`` from ``scratch(rdim)``."""
+    ``wres`` is the transposed reservoir flattened, ``buf`` as in ``mlp_step``."""
     fb = n_in * rdim
     wout = fb + N_OUT * rdim
     woo = wout + N_OUT * rdim
@@ -167,7 +162,7 @@ def esn_step(g: np.ndarray, n_in: int, rdim: int, x: np.ndarray, wres: np.ndarra
 def step(kind: int, g: np.ndarray, n_in: int, hdim: int, x: np.ndarray, wres: np.ndarray,
          leak: float, r: np.ndarray, buf: np.ndarray, y: np.ndarray) -> None:
     """One controller step; ``r`` is the recurrent state (unused by the MLP), ``wres``
-    the flattened transposed reservoir, ``buf`` from ``scratch(hdim)``."""
+    the flattened transposed reservoir, ``buf`` as in ``mlp_step``."""
     if kind == MLP:
         mlp_step(g, n_in, hdim, x, buf, y)
     else:
