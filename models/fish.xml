@@ -1,5 +1,5 @@
 <!-- A replayed zebrafish: a dark fish-shaped mesh (generated with trimesh as fish.stl)
-     that never collides. Mocap bodies must be children of the world, so
+     that never collides and has no mass (it is posed, not simulated). Mocap bodies must be children of the world, so
      lure/physics/model.py attaches this model for its assets and defaults and adds one
      mocap body per replayed fish, with a geom of class "fish", to the root. -->
 <mujoco model="fish">
@@ -9,7 +9,7 @@
   </asset>
   <default>
     <default class="fish">
-      <geom type="mesh" mesh="fish" material="fish" contype="0" conaffinity="0"/>
+      <geom type="mesh" mesh="fish" material="fish" contype="0" conaffinity="0" mass="0"/>
     </default>
   </default>
 </mujoco>

@@ -7,6 +7,12 @@
 <mujoco model="robot">
   <default>
     <default class="drive"><geom contype="1" conaffinity="1" type="sphere" rgba="0.1 0.1 0.1 1" group="3"/></default>
+    <!-- The fluid medium is global (water). A body with no ellipsoid-model geom gets the
+         inertia-box drag, and an ellipsoid geom gets added mass from its size even with
+         zero coefficients; so each body of the carrier, which runs in air, holds one
+         massless 0.1 mm "dry" ellipsoid: no drag and no added mass. -->
+    <default class="dry"><geom type="sphere" size="0.0001" mass="0" contype="0" conaffinity="0"
+      group="4" fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/></default>
   </default>
   <worldbody>
     <body name="carrier">
@@ -14,18 +20,20 @@
       <joint name="carrier_y" type="slide" axis="0 1 0"/>
       <joint name="carrier_z" type="slide" axis="0 0 1"/>
       <joint name="carrier_yaw" type="hinge" axis="0 0 1"/>
-      <geom name="chassis" type="box" contype="4" conaffinity="4" rgba="0.2 0.4 0.8 1" group="3"
-            fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/>
-      <geom name="caster_front" class="drive" fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/>
-      <geom name="caster_back" class="drive" fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/>
+      <geom name="chassis" type="box" contype="4" conaffinity="4" rgba="0.2 0.4 0.8 1" group="3"/>
+      <geom name="caster_front" class="drive"/>
+      <geom name="caster_back" class="drive"/>
+      <geom name="dry_carrier" class="dry"/>
       <site name="magnet_carrier" size="0.004" group="3"/>
       <body name="wheel_left">
         <joint name="wheel_left" type="hinge" axis="0 1 0"/>
-        <geom name="wheel_left" class="drive" fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/>
+        <geom name="wheel_left" class="drive"/>
+        <geom name="dry_wheel_left" class="dry"/>
       </body>
       <body name="wheel_right">
         <joint name="wheel_right" type="hinge" axis="0 1 0"/>
-        <geom name="wheel_right" class="drive" fluidshape="ellipsoid" fluidcoef="0 0 0 0 0"/>
+        <geom name="wheel_right" class="drive"/>
+        <geom name="dry_wheel_right" class="dry"/>
       </body>
     </body>
     <body name="lure">
