@@ -164,6 +164,8 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
     The overhead is the 1-worker generation time minus the same evaluation in-process
     on one thread (physics and numba).
     """
+    import numba
+
     from lure.distributed import ExecutorEvaluation, Recipe, start_dask
     from lure.evolution import RunConfig, build_evaluation
     from lure.io import load_trials
@@ -173,8 +175,6 @@ def bench_dask(repeat: int, population: int = 60, frames: int = 150) -> dict[str
                     physics_options={"threads": 1})
     local, spec = build_evaluation(cfg, trials)
     genomes = np.random.default_rng(0).normal(0, 1, (population, spec.n_params))
-    import numba
-
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # as on a worker
     t_serial = best_time(lambda: local(genomes), max(1, repeat // 2))
