@@ -57,7 +57,7 @@ def test_killed_pool_worker_is_replaced(trials):
         victim = next(iter(par.executor._processes))
         old_pool = par.executor
 
-        def kill_mid_generation() -> None:  # once some of the 8 chunks are done, not all
+        def kill_mid_generation() -> None:  # while 1-7 of the 8 chunks are still unfinished
             pending = old_pool._pending_work_items
             deadline = time.monotonic() + 60
             while not 0 < len(pending) < 8 and time.monotonic() < deadline:
