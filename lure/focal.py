@@ -98,8 +98,8 @@ class FocalScorer:
     def __init__(self, scorer: Scorer, trial: Trajectory, focal: int, exclude: int | None = None):
         self.scorer, self.trial, self.focal = scorer, trial, focal
         self.reference = scorer.reference_without(exclude)
-        others = [i for i in range(trial.n_agents) if i != focal]
-        fish = trial.agents(others)
+        self.others = [i for i in range(trial.n_agents) if i != focal]
+        fish = trial.agents(self.others)
         self.fish_xy = np.ascontiguousarray(fish.positions)
         bins = scorer.bins
         self.d_fish = bins.count("D", finite(pair_distances(fish.positions)))
@@ -116,7 +116,7 @@ class FocalScorer:
         pos = self.trial.positions.copy()
         pos[:, self.focal] = robot_xy
         if others_xy is not None:
-            pos[:, [i for i in range(self.trial.n_agents) if i != self.focal]] = others_xy
+            pos[:, self.others] = others_xy
         roles = [FISH] * self.trial.n_agents
         roles[self.focal] = ROBOT
         return replace(self.trial, positions=pos, roles=tuple(roles), quality=None,

@@ -36,6 +36,12 @@ class Scenario:
     def n_inputs(self) -> int:
         return n_inputs(self.others_xy.shape[1])
 
+    def check(self, spec: ControllerSpec) -> None:
+        """Refuse a controller whose input count does not match this scenario's agents."""
+        if spec.n_inputs != self.n_inputs:
+            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
+                             f"{self.n_inputs} ({self.others_xy.shape[1]} other agents)")
+
 
 def make_scenario(trial: Trajectory, focal: int = 0, n_frames: int | None = None,
                   index: int | None = None) -> Scenario:

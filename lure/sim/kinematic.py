@@ -132,9 +132,7 @@ class KinematicSimulation:
         """Robot positions (P, T, 2); deterministic, so ``first`` (the batch's offset in
         the population) changes nothing."""
         genomes = spec.weights(genomes)
-        if spec.n_inputs != scenario.n_inputs:
-            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
-                             f"{scenario.n_inputs} ({scenario.others_xy.shape[1]} other agents)")
+        scenario.check(spec)
         akind, ap = arena_code(scenario.trial.arena)
         out = np.empty((genomes.shape[0], scenario.n_frames, 2))
         rollout_kernel(spec.code, spec.n_inputs, spec.n_hidden)(

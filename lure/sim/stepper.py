@@ -27,9 +27,7 @@ class Stepper:
 
     def __init__(self, spec: ControllerSpec, genomes: np.ndarray, scenario: Scenario,
                  normalisation: Normalisation):
-        if spec.n_inputs != scenario.n_inputs:
-            raise ValueError(f"controller has {spec.n_inputs} inputs; this scenario gives "
-                             f"{scenario.n_inputs} ({scenario.others_xy.shape[1]} other agents)")
+        scenario.check(spec)
         self.spec, self.weights = spec, spec.weights(genomes)
         p_count = self.weights.shape[0]
         self.arena = arena_code(scenario.trial.arena)
