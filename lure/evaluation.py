@@ -6,6 +6,7 @@ score S (P,) and the five feature similarities (P, 5), averaged over its scenari
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +16,7 @@ from .features import FEATURES
 from .focal import FocalScorer
 from .perception import Normalisation
 from .score import Scorer, similarity_batch
-from .sim.base import Scenario, Simulation
+from .sim.base import Scenario, Simulation, make_scenario
 from .trajectory import Trajectory
 
 
@@ -84,3 +85,11 @@ class Evaluation:
     def trajectories(self, genome: np.ndarray) -> list[Trajectory]:
         """The scenarios' trials with the robot driven by ``genome``."""
         return [self.groups(genome[None], k)[0] for k in range(len(self.scenarios))]
+
+
+def scenarios_and_scorer(trials: Sequence[Trajectory], chosen: Sequence[int], focal: int,
+                         steps: int | None) -> tuple[list[Scenario], Scorer]:
+    """The robot's scenarios in trials ``chosen`` (first ``steps`` frames, replacing agent
+    ``focal``) and the scorer whose reference is all the trials' fish."""
+    scenarios = [make_scenario(trials[k], focal, steps, index=k) for k in chosen]
+    return scenarios, Scorer([t.fish_only() for t in trials])

@@ -22,13 +22,12 @@ from tqdm.auto import tqdm
 
 from .atomic import write_json, write_pickle
 from .controllers import Controller, ControllerSpec
-from .evaluation import Evaluation
+from .evaluation import Evaluation, scenarios_and_scorer
 from .features import FEATURES
 from .io import load_trials
 from .limits import MotionLimits
 from .optim import make_optimiser
-from .score import Scorer
-from .sim.base import default_normalisation, make_scenario
+from .sim.base import default_normalisation
 
 PRESETS: dict[str, dict[str, int]] = {
     "quick": {"population": 24, "generations": 30, "steps": 5400},
@@ -119,9 +118,7 @@ def build_evaluation(config: RunConfig, trials: list | None = None
     if bad:
         raise ValueError(f"trial indices {bad} out of range: {config.data} has {len(trials)} "
                          "trials (0-based)")
-    scenarios = [make_scenario(trials[k], config.focal, config.steps, index=k) for k in chosen]
-    fish_only = [t.fish_only() for t in trials]
-    scorer = Scorer(fish_only)
+    scenarios, scorer = scenarios_and_scorer(trials, chosen, config.focal, config.steps)
     spec = ControllerSpec(config.controller, scenarios[0].n_inputs,
                           reservoir_seed=config.run_seed)
     norm = default_normalisation(scenarios[0].trial, limits)

@@ -22,10 +22,8 @@ from typing import Any
 import numpy as np
 
 from .controllers import Controller
-from .evaluation import Evaluation
+from .evaluation import Evaluation, scenarios_and_scorer
 from .features import FEATURES
-from .score import Scorer
-from .sim.base import make_scenario
 from .trajectory import Trajectory
 
 COLUMNS = ["controller", "trained_in", "condition", "own", "draws", *FEATURES, "S", "S_sd",
@@ -96,11 +94,8 @@ def evaluate_condition(controller: Controller, config: Mapping[str, Any],
     chosen = config.get("trials") or [int(config.get("run", 0)) % len(trials)]
     n = steps or int(config["steps"])
     focal = int(config.get("focal", 0))
-    scenarios = [make_scenario(trials[k], focal, n, index=k) for k in chosen]
-    if scenarios[0].n_inputs != controller.spec.n_inputs:
-        raise ValueError(f"controller expects {controller.spec.n_inputs} inputs; the trials "
-                         f"give {scenarios[0].n_inputs}")
-    scorer = Scorer([t.fish_only() for t in trials])
+    scenarios, scorer = scenarios_and_scorer(trials, chosen, focal, n)
+    scenarios[0].check(controller.spec)
     sim = make_condition_simulation(condition, controller.limits, seed)
     reps = max(1, draws) if condition.stochastic else 1
     try:
